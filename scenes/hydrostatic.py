@@ -1,0 +1,24 @@
+"""Still water column of height H in a tank: the pressure should be rho g (H - y) and
+the water should stay still."""
+
+import taichi_mps as mps
+
+PARAMETERS = {"width": 0.2, "height": 0.3, "spacing": 0.01, "dt": 5e-4, "source_term": "mixed"}
+RUN = {"until": 1.0, "every": 0.05, "color": "pressure"}
+
+
+def build(width=0.2, height=0.3, spacing=0.01, dt=5e-4, source_term="mixed"):
+    water = mps.Fluid("water", density=1000.0, kinematic_viscosity=1.0e-6)
+    scene = mps.Scene(dim=2, spacing=spacing)
+    scene.tank(lo=(0.0, 0.0), hi=(width, height + 4 * spacing))
+    scene.block(water, lo=(0.0, 0.0), hi=(width, height))
+    scene.gravity = (0.0, -9.81)
+    return scene, {"dt": dt, "source_term": source_term}
+
+
+if __name__ == "__main__":
+    import sys
+
+    from taichi_mps.cli import main
+
+    sys.exit(main(["run", __file__, *sys.argv[1:]]))

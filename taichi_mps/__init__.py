@@ -1,0 +1,10 @@
+"""taichi-mps: MPS (Moving Particle Semi-implicit) gas-liquid flow on Taichi."""
+
+from .materials import WATER, Fluid
+from .numerics import Numerics
+from .particles import Kind
+from .scene import Scene
+from .simulation import Simulation, SimulationError
+
+__all__ = ["Fluid", "WATER", "Kind", "Numerics", "Scene", "Simulation", "SimulationError"]
+__version__ = "0.1.0"

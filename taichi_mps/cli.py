@@ -1,0 +1,146 @@
+"""Command line: ``taichi-mps run SCENE``, ``taichi-mps bench``.
+
+A scene script (see scenes/) defines
+
+    PARAMETERS = {...}              # scene parameters and their defaults
+    RUN = {"until": 1.0, "every": 0.02, "color": "speed"}
+    def build(**PARAMETERS) -> (Scene, dict)   # the scene and its numerics, incl. "dt"
+
+``--set key=value`` changes a scene parameter, ``dt`` or any numerics setting
+(taichi_mps.Numerics); an unknown key is an error that lists the known ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import importlib.util
+import sys
+from pathlib import Path
+
+from .numerics import Numerics
+
+
+def load_scene_module(path):
+    path = Path(path)
+    if not path.is_file():
+        raise SystemExit(f"taichi-mps: scene script {path} not found")
+    spec = importlib.util.spec_from_file_location(f"scene_{path.stem}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    for name in ("PARAMETERS", "build"):
+        if not hasattr(module, name):
+            raise SystemExit(f"taichi-mps: scene script {path} defines no {name}")
+    return module
+
+
+def _value(text: str):
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return text
+
+
+def parse_settings(pairs, parameters: dict) -> tuple[dict, dict]:
+    """Split ``key=value`` pairs into scene parameters and numerics (incl. dt)."""
+    scene, numerics = {}, {}
+    known_numerics = set(Numerics.names()) | {"dt"}
+    for pair in pairs or []:
+        key, sep, text = pair.partition("=")
+        if not sep:
+            raise SystemExit(f"taichi-mps: --set expects key=value, got {pair!r}")
+        if key in parameters:
+            scene[key] = _value(text)
+        elif key in known_numerics:
+            numerics[key] = _value(text)
+        else:
+            raise SystemExit(
+                f"taichi-mps: unknown --set key {key!r}. Scene parameters: "
+                f"{sorted(parameters)}; numerics: {sorted(known_numerics)}"
+            )
+    return scene, numerics
+
+
+def make_simulation(module, settings=(), arch: str = "cpu", deterministic: bool = False):
+    from .simulation import Simulation
+
+    scene_params, numerics = parse_settings(settings, module.PARAMETERS)
+    scene, scene_numerics = module.build(**{**module.PARAMETERS, **scene_params})
+    numerics = {**scene_numerics, **numerics}
+    dt = numerics.pop("dt")
+    return Simulation(scene, dt=dt, arch=arch, deterministic=deterministic, **numerics)
+
+
+def cmd_run(args) -> int:
+    from .simulation import SimulationError
+
+    module = load_scene_module(args.scene)
+    run_defaults = getattr(module, "RUN", {})
+    until = args.until if args.until is not None else run_defaults.get("until", 1.0)
+    every = args.every if args.every is not None else run_defaults.get("every", until / 50)
+    color = args.color or run_defaults.get("color", "speed")
+    out = Path(args.out) if args.out else Path("renders") / Path(args.scene).stem
+    try:
+        sim = make_simulation(module, args.set, arch=args.arch, deterministic=args.deterministic)
+    except ValueError as e:
+        print(f"taichi-mps: invalid scene or settings: {e}", file=sys.stderr)
+        return 2
+    print(f"{Path(args.scene).name}: {sim.fluid_count} fluid / {sim.particles.count[None]} "
+          f"particles, dt = {sim.dt:g} s, effects: {', '.join(sim.effects)}")
+    try:
+        summary = sim.run(until=until, every=every, out=out, color=color,
+                          color_range=run_defaults.get("color_range") if color == run_defaults.get("color", "speed") else None,
+                          video=not args.no_video, progress=not args.no_progress)
+    except SimulationError as e:
+        print(f"taichi-mps: run stopped at {e}\n  frames and stats so far, failure.txt and "
+              f"failure_last_good.npz are in {out}", file=sys.stderr)
+        return 3
+    wall = summary["wall_seconds"]
+    print(f"done: {summary['steps']} steps in {wall:.1f} s "
+          f"({summary['steps'] / max(wall, 1e-9):.1f} steps/s), {summary['frames']} frames, "
+          f"video {summary['video']}, stats {out / 'stats.csv'}")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import main as bench_main
+
+    return bench_main(sizes=args.sizes, steps=args.steps, arch=args.arch, out=args.out)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="taichi-mps", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run a scene script: frames, snapshots, stats, video")
+    run.add_argument("scene", help="path to a scene script, e.g. scenes/dam_break.py")
+    run.add_argument("--until", type=float, help="end time [s] (scene default)")
+    run.add_argument("--every", type=float, help="output interval [s] (scene default)")
+    run.add_argument("--out", help="output folder (default renders/<scene>)")
+    run.add_argument("--arch", choices=["cpu", "cuda"], default="cpu")
+    run.add_argument("--color", choices=["speed", "pressure", "kind"], help="frame colouring")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE",
+                     help="scene parameter, dt or numerics setting (repeatable)")
+    run.add_argument("--deterministic", action="store_true",
+                     help="one thread: bitwise-reproducible results")
+    run.add_argument("--no-video", action="store_true")
+    run.add_argument("--no-progress", action="store_true")
+    run.set_defaults(func=cmd_run)
+
+    bench = sub.add_parser("bench", help="dam-break throughput at three resolutions")
+    bench.add_argument("--sizes", type=int, nargs="+", default=None,
+                       help="column widths in particles (default 20 40 70: ~1.5k/5k/16k particles)")
+    bench.add_argument("--steps", type=int, default=300, help="timed steps per size")
+    bench.add_argument("--arch", choices=["cpu", "cuda"], default="cpu")
+    bench.add_argument("--out", default=None, help="also write the table as CSV here")
+    bench.set_defaults(func=cmd_bench)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,57 @@
+"""Stage (a) of the paper's algorithm: explicit terms and prediction, Eq. (1)-(2).
+
+    u*_i = u_i + dt * sum(active effects' accelerations)      (1)
+    r*_i = r_i + dt * u*_i                                    (2)
+
+One kernel: a parallel loop that evaluates the active effects (compiled in with
+``ti.static``, so absent effects cost nothing) and a light loop that moves the
+particles and keeps a copy of the last good state for failure reports.
+"""
+
+import taichi as ti
+
+from .particles import Kind
+from .runtime import REAL, serial_light_loops
+
+
+@ti.data_oriented
+class ExplicitStage:
+    def __init__(self, particles, neighbors, effects):
+        self.p, self.nb, self.effects = particles, neighbors, list(effects)
+        cap, dim = particles.capacity, particles.dim
+        self.velocity_star = ti.Vector.field(dim, REAL, cap)
+        self.backup_position = ti.Vector.field(dim, REAL, cap)
+        self.backup_velocity = ti.Vector.field(dim, REAL, cap)
+        self.backup_pressure = ti.field(REAL, cap)
+        self.name = "explicit(" + "+".join(e.name for e in self.effects) + ")"
+
+    @ti.kernel
+    def run(self, dt: REAL):
+        p = self.p
+        if ti.static(len(self.effects) > 0):
+            for i in range(p.count[None]):
+                if p.kind[i] == Kind.FLUID:
+                    a = ti.Vector.zero(REAL, p.dim)
+                    for e in ti.static(self.effects):
+                        a += e.acceleration(i)
+                    self.velocity_star[i] = p.velocity[i] + dt * a
+        ti.loop_config(serialize=ti.static(serial_light_loops()))
+        for i in range(p.count[None]):
+            self.backup_position[i] = p.position[i]
+            self.backup_velocity[i] = p.velocity[i]
+            self.backup_pressure[i] = p.pressure[i]
+            if p.kind[i] == Kind.FLUID:
+                if ti.static(len(self.effects) > 0):
+                    p.velocity[i] = self.velocity_star[i]
+                p.position[i] += dt * p.velocity[i]
+                self.nb.track_displacement(i)
+
+    def last_good_state(self) -> dict:
+        n = self.p.count[None]
+        return {
+            "position": self.backup_position.to_numpy()[:n],
+            "velocity": self.backup_velocity.to_numpy()[:n],
+            "pressure": self.backup_pressure.to_numpy()[:n],
+            "kind": self.p.kind.to_numpy()[:n],
+            "fluid": self.p.fluid.to_numpy()[:n],
+        }

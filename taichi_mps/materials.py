@@ -1,0 +1,45 @@
+"""Fluids: the material constants a scene assigns to particle blocks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Fluid:
+    """A Newtonian fluid.
+
+    name: label used in outputs and errors.
+    density: rho [kg/m^3], > 0.
+    kinematic_viscosity: nu [m^2/s], >= 0 (0 = inviscid: no viscosity kernel is built).
+    surface_tension: sigma [N/m] against the other phase, >= 0 (used by two-phase scenes).
+    """
+
+    name: str
+    density: float
+    kinematic_viscosity: float = 0.0
+    surface_tension: float = 0.0
+
+    def __post_init__(self):
+        if not self.name:
+            raise ValueError("Fluid name must be a non-empty string")
+        if not (self.density > 0.0) or self.density != self.density:
+            raise ValueError(
+                f"Fluid {self.name!r}: density must be > 0 kg/m^3, got {self.density}"
+            )
+        if not (self.kinematic_viscosity >= 0.0):
+            raise ValueError(
+                f"Fluid {self.name!r}: kinematic_viscosity must be >= 0 m^2/s, "
+                f"got {self.kinematic_viscosity}"
+            )
+        if not (self.surface_tension >= 0.0):
+            raise ValueError(
+                f"Fluid {self.name!r}: surface_tension must be >= 0 N/m, got {self.surface_tension}"
+            )
+
+    @property
+    def dynamic_viscosity(self) -> float:
+        return self.density * self.kinematic_viscosity
+
+
+WATER = Fluid("water", density=1000.0, kinematic_viscosity=1.0e-6)

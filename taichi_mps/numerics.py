@@ -1,0 +1,125 @@
+"""Numerical settings of a simulation: one home, a default, a unit and a range each.
+
+Effective radii are in units of the spacing l0. n0 and lambda are computed from the
+ideal lattice of the scene's spacing (operators.lattice_*), never hard-coded.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from . import operators
+
+SOURCE_TERMS = ("standard", "mixed")
+SOLVERS = ("cg", "jacobi")
+GRADIENTS = ("min", "difference")
+
+
+@dataclass
+class Numerics:
+    """Tunable numerics. Change them with ``Simulation(scene, dt, **numerics)`` or
+    ``--set name=value`` on the command line."""
+
+    re_number_density: float = 2.1   # l0; number density, free surface, PPE source
+    re_gradient: float = 2.1         # l0; pressure gradient, Eq. (6)
+    re_laplacian: float = 3.1        # l0; viscosity and PPE Laplacian, Eq. (1)
+    surface_beta: float = 0.97       # free surface where n* < beta n0
+    source_term: str = "standard"    # "standard" Eq. (4) | "mixed" Eq. (3)
+    relaxation: float = 0.2          # Eq. (4) source scaled by it (Koshizuka's textbook code)
+    compressibility: float = 0.45e-9 # 1/Pa, kappa: adds kappa p / dt^2 to the PPE (water)
+    mixed_beta: float = 0.6          # Eq. (3) beta
+    mixed_gamma: float = 0.003       # Eq. (3) gamma
+    solver: str = "cg"               # "cg" (Jacobi-preconditioned CG) | "jacobi"
+    tolerance: float = 1e-6          # PPE relative residual ||b - Ax|| / ||b||
+    max_iterations: int = 3000       # PPE iteration cap; reaching it unconverged stops the run
+    jacobi_relaxation: float = 0.8   # weighted-Jacobi omega
+    gradient: str = "min"            # "min": p_j - min(p) (Koshizuka); "difference": p_j - p_i
+    clip_negative_pressure: bool = True  # Koshizuka & Oka: p < 0 set to 0 after the solve
+    courant_limit: float = 0.4       # the run stops when max|u| dt / l0 exceeds it
+    viscous_limit: float = 0.2       # dt must satisfy dt <= viscous_limit l0^2 / nu_max
+    neighbor_skin: float = 0.4       # l0; Verlet-list margin, rebuilt when a particle moves skin/2
+
+    RANGES = {
+        "re_number_density": (1.5, 4.5),
+        "re_gradient": (1.5, 4.5),
+        "re_laplacian": (1.5, 4.5),
+        "surface_beta": (0.5, 1.0),
+        "relaxation": (0.01, 1.0),
+        "compressibility": (0.0, 1e-3),
+        "mixed_beta": (0.0, 1.0),
+        "mixed_gamma": (0.0, 1.0),
+        "tolerance": (1e-14, 0.5),
+        "max_iterations": (1, 10_000_000),
+        "jacobi_relaxation": (0.05, 1.0),
+        "courant_limit": (1e-3, 1.0),
+        "viscous_limit": (1e-3, 1.0),
+        "neighbor_skin": (0.0, 2.0),
+    }
+    CHOICES = {"source_term": SOURCE_TERMS, "solver": SOLVERS, "gradient": GRADIENTS}
+
+    def check(self) -> Numerics:
+        for name, (lo, hi) in self.RANGES.items():
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo <= v <= hi):
+                raise ValueError(f"numerics {name} must be a number in [{lo}, {hi}], got {v!r}")
+        for name, allowed in self.CHOICES.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"numerics {name} must be one of {allowed}, got {getattr(self, name)!r}")
+        if not isinstance(self.clip_negative_pressure, bool):
+            raise ValueError("numerics clip_negative_pressure must be True or False")
+        return self
+
+    @classmethod
+    def names(cls) -> list[str]:
+        return [f.name for f in dataclasses.fields(cls)]
+
+    def replace(self, **changes) -> Numerics:
+        unknown = sorted(set(changes) - set(self.names()))
+        if unknown:
+            raise ValueError(f"unknown numerics setting(s) {unknown}; known: {self.names()}")
+        return dataclasses.replace(self, **changes).check()
+
+    @property
+    def re_max(self) -> float:
+        return max(self.re_number_density, self.re_gradient, self.re_laplacian)
+
+
+@dataclass(frozen=True)
+class LatticeConstants:
+    """n0 and lambda of the ideal lattice, for each effective radius (in metres)."""
+
+    spacing: float
+    re_n: float
+    re_grad: float
+    re_lap: float
+    n0: float          # number density (re_n)
+    n0_grad: float     # at re_grad, the normaliser of Eq. (6)
+    n0_lap: float      # at re_lap
+    lam: float         # lambda at re_lap [m^2]
+
+    @classmethod
+    def of(cls, dim: int, spacing: float, num: Numerics) -> LatticeConstants:
+        return cls(
+            spacing=spacing,
+            re_n=num.re_number_density * spacing,
+            re_grad=num.re_gradient * spacing,
+            re_lap=num.re_laplacian * spacing,
+            n0=operators.lattice_number_density(dim, num.re_number_density),
+            n0_grad=operators.lattice_number_density(dim, num.re_gradient),
+            n0_lap=operators.lattice_number_density(dim, num.re_laplacian),
+            lam=operators.lattice_lambda(dim, num.re_laplacian, spacing),
+        )
+
+
+def check_time_step(dt: float, spacing: float, max_viscosity: float, num: Numerics) -> None:
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a finite number > 0 s, got {dt!r}")
+    if max_viscosity > 0:
+        limit = num.viscous_limit * spacing**2 / max_viscosity
+        if dt > limit:
+            raise ValueError(
+                f"dt = {dt:g} s exceeds the viscous limit {num.viscous_limit} l0^2/nu = {limit:.3g} s"
+                f" (l0 = {spacing:g} m, nu = {max_viscosity:g} m^2/s)"
+            )

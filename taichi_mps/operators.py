@@ -1,0 +1,44 @@
+"""MPS weight function and lattice constants (Koshizuka & Oka 1996).
+
+w(r) = re/r - 1 for 0 < r < re. The operators built on it (number density, Laplacian
+Eq. (1), gradient Eq. (6)) are per-pair tasks run through
+:meth:`taichi_mps.neighbors.NeighborList.for_each`, the one neighbour loop.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import taichi as ti
+
+
+@ti.func
+def weight(r, re):
+    """Standard MPS kernel w(r) = re/r - 1 (0 outside re; callers pass r > 0)."""
+    w = 0.0
+    if r < re:
+        w = re / r - 1.0
+    return w
+
+
+def lattice_offsets(dim: int, radius: float) -> np.ndarray:
+    """Offsets (in spacings) of the lattice neighbours j != i with |r_ij| < radius."""
+    k = int(math.ceil(radius))
+    pts = np.array(list(itertools.product(range(-k, k + 1), repeat=dim)), float)
+    r = np.linalg.norm(pts, axis=1)
+    return pts[(r > 0) & (r < radius)]
+
+
+def lattice_number_density(dim: int, re: float) -> float:
+    """n0 = sum_j w(|r_ij|) over a full lattice, re in spacings (independent of l0)."""
+    r = np.linalg.norm(lattice_offsets(dim, re), axis=1)
+    return float(np.sum(re / r - 1.0))
+
+
+def lattice_lambda(dim: int, re: float, spacing: float = 1.0) -> float:
+    """lambda = sum_j r_ij^2 w / sum_j w over a full lattice (Laplacian model)."""
+    r = np.linalg.norm(lattice_offsets(dim, re), axis=1) * spacing
+    w = re * spacing / r - 1.0
+    return float(np.sum(r * r * w) / np.sum(w))

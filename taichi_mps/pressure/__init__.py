@@ -1,0 +1,1 @@
+"""Stage (b) and (c): the pressure Poisson equation and the pressure-gradient correction."""

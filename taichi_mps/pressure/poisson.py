@@ -1,0 +1,96 @@
+"""The pressure Poisson equation, assembled as a sparse system A p = b.
+
+With the MPS Laplacian lap(p)_i = c sum_j (p_j - p_i) w_ij, c = 2d/(lambda n0_lap),
+the PPE  -(1/rho_i) lap(p)_i + kappa p_i / dt^2 = S_i  (kappa: compressibility, which
+also keeps A definite when no free surface anchors the pressure) becomes, per row i
+(fluid or wall, not free surface),
+
+    (sum_j w_ij + rho_i kappa / (c dt^2)) p_i - sum_j w_ij p_j = rho_i S_i / c,
+
+summed over fluid and wall neighbours within re_laplacian (dummies carry no
+pressure). Free-surface particles (n*_i < beta n0) are Dirichlet rows with the
+imposed pressure (0); their columns move to the right-hand side, so A stays
+symmetric positive definite and CG applies. The rows are stored once per step
+(column index and w_ij) so each solver iteration is a plain sparse product.
+"""
+
+import taichi as ti
+
+from ..operators import weight
+from ..particles import Kind
+from ..runtime import REAL
+from .solvers import SOLVERS
+from .source import SOURCES
+
+
+@ti.data_oriented
+class PressurePoisson:
+    def __init__(self, particles, neighbors, lattice, numerics):
+        self.p, self.nb, self.lat, self.num = particles, neighbors, lattice, numerics
+        cap, width = particles.capacity, neighbors.max_neighbors
+        self.source = SOURCES[numerics.source_term](particles, lattice, numerics)
+        self.col = ti.field(ti.i32, (cap, width))
+        self.w = ti.field(REAL, (cap, width))
+        self.row_length = ti.field(ti.i32, cap)
+        self.diag = ti.field(REAL, cap)
+        self.rhs = ti.field(REAL, cap)
+        self.unknown = ti.field(ti.i8, cap)      # 1: pressure solved; 0: imposed or none
+        self.scale = 1.0 / (2.0 * particles.dim / (lattice.lam * lattice.n0_lap))
+        self.solver = SOLVERS[numerics.solver](self, numerics)
+        self.dt = ti.field(REAL, ())  # read by the pair task, which takes no extra arguments
+        self._last_dt = None
+        self.name = f"ppe.assemble({self.source.name})"
+
+    @ti.func
+    def _pair(self, i, j, rij, r, acc: ti.template()):
+        # acc = [n*, n^k, diag, row length]
+        kind_j = self.p.kind[j]
+        if kind_j != Kind.INACTIVE:
+            acc[0] += weight(r, self.lat.re_n)
+            if ti.static(self.source.needs_start_density):
+                r_start = (rij - self.dt[None] * (self.p.velocity[j] - self.p.velocity[i])).norm()
+                if r_start > 0.0:
+                    acc[1] += weight(r_start, self.lat.re_n)
+            if kind_j != Kind.DUMMY and r < self.lat.re_lap:
+                w = weight(r, self.lat.re_lap)
+                k = ti.cast(acc[3], ti.i32)
+                self.col[i, k] = j
+                self.w[i, k] = w
+                acc[2] += w
+                acc[3] += 1.0
+
+    @ti.kernel
+    def _assemble(self):
+        p = self.p
+        dt = self.dt[None]
+        radius = ti.max(self.lat.re_n, self.lat.re_lap)
+        if ti.static(self.source.needs_start_density):
+            radius = self.nb.list_radius
+        for i in range(p.count[None]):
+            kind = p.kind[i]
+            self.unknown[i] = 0
+            if kind == Kind.FLUID or kind == Kind.WALL:
+                acc = ti.Vector.zero(REAL, 4)
+                self.nb.for_each(i, radius, self._pair, acc)
+                n_star = acc[0]
+                p.number_density[i] = n_star
+                self.row_length[i] = ti.cast(acc[3], ti.i32)
+                self.diag[i] = acc[2] + p.density[i] * self.num.compressibility * self.scale / (dt * dt)
+                s = self.source.value(i, n_star, acc[1], dt)
+                self.rhs[i] = p.density[i] * s * self.scale
+                surface = n_star < self.num.surface_beta * self.lat.n0
+                p.free_surface[i] = ti.cast(surface, ti.i8)
+                if surface:
+                    p.pressure[i] = 0.0
+                elif acc[2] > 0.0:
+                    self.unknown[i] = 1
+
+    def assemble(self, dt: float):
+        if dt != self._last_dt:
+            self.dt[None] = self._last_dt = dt
+        self._assemble()
+
+    def solve(self):
+        """Solve in place (warm start from the last pressure); returns (iterations,
+        relative residual)."""
+        return self.solver.solve()

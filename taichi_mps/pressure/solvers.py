@@ -1,0 +1,159 @@
+"""PPE solvers as Taichi kernels: Jacobi-preconditioned CG and weighted Jacobi (f64).
+
+Both run the whole solve inside one serialized kernel: on the CPU backend a parallel
+launch costs ~0.2 ms, more than one sweep over 10^4 rows, so one launch per solve
+beats a few launches per iteration. (On CUDA this is single-threaded; a
+launch-per-iteration variant is the way to go there.) Both warm-start
+from the pressure of the last step, stop at ||b - A p|| <= tolerance ||b||, and
+report the iterations used and the final relative residual.
+"""
+
+import taichi as ti
+
+from ..runtime import REAL
+
+
+@ti.data_oriented
+class _Solver:
+    def __init__(self, system, numerics):
+        self.sys = system
+        self.tolerance = numerics.tolerance
+        self.max_iterations = numerics.max_iterations
+        self.clip = numerics.clip_negative_pressure
+        cap = system.p.capacity
+        self.iterations = ti.field(ti.i32, ())
+        self.residual = ti.field(REAL, ())
+        self.b = ti.field(REAL, cap)     # right-hand side with the Dirichlet columns moved in
+        self.r = ti.field(REAL, cap)
+        self.name = f"ppe.{self.label}"
+
+    @ti.func
+    def off_diagonal(self, i, x: ti.template()):
+        """sum_j w_ij x_j over the unknown neighbours of row i."""
+        s = 0.0
+        for k in range(self.sys.row_length[i]):
+            j = self.sys.col[i, k]
+            if self.sys.unknown[j]:
+                s += self.sys.w[i, k] * x[j]
+        return s
+
+    @ti.func
+    def prepare(self, x: ti.template()):
+        """b_i = rhs_i + sum over imposed-pressure neighbours w_ij p_j; returns ||b||^2."""
+        bb = 0.0
+        for i in range(self.sys.p.count[None]):
+            self.b[i] = 0.0
+            if self.sys.unknown[i]:
+                s = self.sys.rhs[i]
+                for k in range(self.sys.row_length[i]):
+                    j = self.sys.col[i, k]
+                    if not self.sys.unknown[j]:
+                        s += self.sys.w[i, k] * x[j]
+                self.b[i] = s
+                bb += s * s
+        return ti.max(bb, 1e-300)
+
+    @ti.func
+    def finish(self, x: ti.template(), it, rr, bb):
+        self.iterations[None] = it
+        self.residual[None] = ti.sqrt(rr / bb)
+        if ti.static(self.clip):
+            for i in range(self.sys.p.count[None]):
+                x[i] = ti.max(x[i], 0.0)
+
+    def solve(self):
+        self._solve(self.tolerance, self.max_iterations)
+        return int(self.iterations[None]), float(self.residual[None])
+
+
+@ti.data_oriented
+class ConjugateGradient(_Solver):
+    label = "cg"
+
+    def __init__(self, system, numerics):
+        super().__init__(system, numerics)
+        cap = system.p.capacity
+        self.z = ti.field(REAL, cap)
+        self.d = ti.field(REAL, cap)
+        self.q = ti.field(REAL, cap)
+
+    @ti.kernel
+    def _solve(self, tol: REAL, max_iterations: ti.i32):
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            x = ti.static(self.sys.p.pressure)
+            n = self.sys.p.count[None]
+            bb = self.prepare(x)
+            rr, rz = 0.0, 0.0
+            for i in range(n):
+                self.r[i] = 0.0
+                self.z[i] = 0.0
+                self.d[i] = 0.0
+                if self.sys.unknown[i]:
+                    res = self.b[i] - (self.sys.diag[i] * x[i] - self.off_diagonal(i, x))
+                    self.r[i] = res
+                    self.z[i] = res / self.sys.diag[i]
+                    self.d[i] = self.z[i]
+                    rr += res * res
+                    rz += res * self.z[i]
+            it = 0
+            while it < max_iterations and rr > tol * tol * bb:
+                dq = 0.0
+                for i in range(n):
+                    if self.sys.unknown[i]:
+                        self.q[i] = self.sys.diag[i] * self.d[i] - self.off_diagonal(i, self.d)
+                        dq += self.d[i] * self.q[i]
+                alpha = rz / dq
+                rz_new = 0.0
+                rr = 0.0
+                for i in range(n):
+                    if self.sys.unknown[i]:
+                        x[i] += alpha * self.d[i]
+                        self.r[i] -= alpha * self.q[i]
+                        self.z[i] = self.r[i] / self.sys.diag[i]
+                        rz_new += self.r[i] * self.z[i]
+                        rr += self.r[i] * self.r[i]
+                beta = rz_new / rz
+                rz = rz_new
+                for i in range(n):
+                    if self.sys.unknown[i]:
+                        self.d[i] = self.z[i] + beta * self.d[i]
+                it += 1
+            self.finish(x, it, rr, bb)
+
+
+@ti.data_oriented
+class Jacobi(_Solver):
+    label = "jacobi"
+
+    def __init__(self, system, numerics):
+        super().__init__(system, numerics)
+        self.omega = numerics.jacobi_relaxation
+
+    @ti.kernel
+    def _solve(self, tol: REAL, max_iterations: ti.i32):
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            x = ti.static(self.sys.p.pressure)
+            n = self.sys.p.count[None]
+            bb = self.prepare(x)
+            rr = 2.0 * tol * tol * bb + 1.0
+            it = 0
+            while it < max_iterations and rr > tol * tol * bb:
+                rr = 0.0
+                # r = b - A x at the current iterate; the update x += omega r / diag
+                for i in range(n):
+                    self.r[i] = 0.0
+                    if self.sys.unknown[i]:
+                        res = self.b[i] - (self.sys.diag[i] * x[i] - self.off_diagonal(i, x))
+                        self.r[i] = res
+                        rr += res * res
+                if rr > tol * tol * bb:
+                    for i in range(n):
+                        if self.sys.unknown[i]:
+                            x[i] += self.omega * self.r[i] / self.sys.diag[i]
+                    it += 1
+            self.finish(x, it, rr, bb)
+
+
+SOLVERS = {c.label: c for c in (ConjugateGradient, Jacobi)}

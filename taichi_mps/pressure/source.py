@@ -1,0 +1,83 @@
+"""PPE source terms: the right-hand side S_i of  -(1/rho) lap(p)_i = S_i.
+
+Standard, Eq. (4) (Koshizuka & Oka 1996):
+
+    S_i = alpha (n*_i - n0) / (n0 dt^2)
+
+with the relaxation alpha = numerics.relaxation (0.2 by default, as in the sample code
+of Koshizuka's textbook, the paper's ref. (3)): the full correction (alpha = 1) every
+step makes the pressure of a resting column oscillate and grow; alpha = 0.2 spreads
+it over a few steps.
+
+Mixed, Eq. (3) (the paper; beta = 0.6, gamma = 0.003):
+
+    S_i = [(1-beta)(n^{k+1} - 2n^k + n^{k-1}) + (beta-gamma)(n* - n^k) + gamma(n* - n0)]
+          / (n0 dt^2)
+
+Eq. (3) holds the unknown n^{k+1}. We treat it implicitly, the way Eq. (4) itself is
+derived: the pressure correction u' = -(dt/rho) grad p changes the number density by
+n^{k+1} - n* = -n0 dt div(u') = n0 (dt^2/rho) lap p, so the first term splits into
+(1-beta)(n* - 2n^k + n^{k-1}) plus (1-beta) times the left-hand side. Moving that to the
+left gives
+
+    -(2 - beta)/rho lap(p) = [(1-beta)(n* - 2n^k + n^{k-1}) + (beta-gamma)(n* - n^k)
+                              + gamma(n* - n0)] / (n0 dt^2),
+
+i.e. S_i is the bracket divided by (2 - beta). Setting n^{k+1} = n0 instead (the
+target state) would make a resting compressed particle pull its neighbours in (its
+net coefficient on n - n0 is gamma + beta - 1 < 0), an instability; the implicit
+form keeps a weak restoring term gamma (n* - n0) and is stable (the recurrence's
+roots for a resting particle are 0.997 and 0.287).
+
+n^k is the number density at the start of the step. Since r* = r^k + dt u* exactly,
+each pair's r^k_ij is recovered from r*_ij as r*_ij - dt (u*_j - u*_i), so n^k comes
+out of the same neighbour pass as n* at no extra loop.
+"""
+
+import taichi as ti
+
+from ..runtime import REAL
+
+
+@ti.data_oriented
+class StandardSource:
+    name = "standard"
+    needs_start_density = False
+
+    def __init__(self, particles, lattice, numerics):
+        self.n0 = lattice.n0
+        self.relaxation = numerics.relaxation
+
+    @ti.func
+    def value(self, i, n_star, n_start, dt):
+        return self.relaxation * (n_star - self.n0) / (self.n0 * dt * dt)
+
+
+@ti.data_oriented
+class MixedSource:
+    name = "mixed"
+    needs_start_density = True
+
+    def __init__(self, particles, lattice, numerics):
+        self.n0 = lattice.n0
+        self.beta, self.gamma = numerics.mixed_beta, numerics.mixed_gamma
+        # n^{k-1}: the start-of-step density of the previous step; < 0 before the first.
+        self.previous = ti.field(REAL, particles.capacity)
+        self.previous.fill(-1.0)
+
+    @ti.func
+    def value(self, i, n_star, n_start, dt):
+        n_prev = self.previous[i]
+        if n_prev < 0.0:
+            n_prev = n_start
+        self.previous[i] = n_start
+        b, g = self.beta, self.gamma
+        s = (
+            (1.0 - b) * (n_star - 2.0 * n_start + n_prev)
+            + (b - g) * (n_star - n_start)
+            + g * (n_star - self.n0)
+        )
+        return s / ((2.0 - b) * self.n0 * dt * dt)
+
+
+SOURCES = {c.name: c for c in (StandardSource, MixedSource)}

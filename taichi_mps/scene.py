@@ -1,0 +1,152 @@
+"""Scene builder: geometry, fluids and body force, in plain Python.
+
+A scene is only a description; :class:`taichi_mps.Simulation` compiles it into Taichi
+fields and kernels. Every call checks its input and raises ``ValueError`` naming the
+parameter and the allowed range, so a bad scene fails before any kernel runs.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import geometry
+from .materials import Fluid
+from .particles import Kind
+
+
+@dataclass
+class Tank:
+    lo: np.ndarray
+    hi: np.ndarray           # snapped to a whole number of spacings
+    counts: np.ndarray       # interior lattice sites per axis
+
+
+@dataclass
+class Block:
+    fluid: Fluid
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+@dataclass
+class ParticleLayout:
+    """Initial particles of a scene, as numpy arrays (see particles.Kind)."""
+
+    position: np.ndarray     # (N, dim)
+    kind: np.ndarray         # (N,) int8
+    fluid: np.ndarray        # (N,) int8, index into Scene.fluids (-1 for walls)
+
+
+class Scene:
+    """A 2D (or 3D) MPS scene on a lattice of spacing ``spacing`` (l0, metres)."""
+
+    def __init__(self, dim: int = 2, spacing: float = 0.01):
+        if dim not in (2, 3):
+            raise ValueError(f"Scene dim must be 2 or 3, got {dim}")
+        if not (isinstance(spacing, (int, float)) and math.isfinite(spacing) and spacing > 0):
+            raise ValueError(f"Scene spacing (l0) must be a finite number > 0 m, got {spacing}")
+        self.dim = dim
+        self.spacing = float(spacing)
+        self.tank_geometry: Tank | None = None
+        self.blocks: list[Block] = []
+        self._gravity = np.zeros(dim)
+
+    # -- geometry ---------------------------------------------------------------------
+    def _point(self, name: str, value) -> np.ndarray:
+        v = np.asarray(value, dtype=float)
+        if v.shape != (self.dim,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"{name} must be {self.dim} finite numbers, got {value!r}")
+        return v
+
+    def tank(self, lo, hi) -> Scene:
+        """A closed box whose inner faces are ``lo`` and ``hi``; wall particles lie
+        outside it. The box is snapped to a whole number of spacings from ``lo``."""
+        lo, hi = self._point("tank lo", lo), self._point("tank hi", hi)
+        if self.tank_geometry is not None:
+            raise ValueError("the scene already has a tank")
+        if np.any(hi - lo < 2 * self.spacing):
+            raise ValueError(
+                f"tank hi - lo must be at least 2 spacings ({2 * self.spacing} m) on every axis,"
+                f" got {tuple(hi - lo)}"
+            )
+        counts, snapped = geometry.lattice_counts(lo, hi, self.spacing)
+        if np.any(np.abs(snapped - hi) > 1e-9 * max(1.0, float(np.abs(hi).max()))):
+            warnings.warn(
+                f"tank hi {tuple(hi)} is not a whole number of spacings from lo; "
+                f"using {tuple(np.round(snapped, 12))}",
+                stacklevel=2,
+            )
+        self.tank_geometry = Tank(lo, snapped, counts)
+        return self
+
+    def block(self, fluid: Fluid, lo, hi) -> Scene:
+        """Fill the box [lo, hi] inside the tank with ``fluid`` (sites whose centres lie
+        strictly inside it)."""
+        if not isinstance(fluid, Fluid):
+            raise ValueError(f"block fluid must be a taichi_mps.Fluid, got {type(fluid).__name__}")
+        lo, hi = self._point("block lo", lo), self._point("block hi", hi)
+        if self.tank_geometry is None:
+            raise ValueError("add a tank before adding fluid blocks (scene.tank(lo, hi))")
+        t = self.tank_geometry
+        tol = 1e-9 * self.spacing
+        if np.any(lo < t.lo - tol) or np.any(hi > t.hi + tol) or np.any(hi <= lo):
+            raise ValueError(
+                f"block [{tuple(lo)}, {tuple(hi)}] must lie inside the tank "
+                f"[{tuple(t.lo)}, {tuple(t.hi)}] with lo < hi"
+            )
+        new = Block(fluid, lo, hi)
+        if len(geometry.box_sites(t.counts, t.lo, self.spacing, lo, hi)) == 0:
+            raise ValueError(
+                f"block [{tuple(lo)}, {tuple(hi)}] holds no particle at spacing {self.spacing} m"
+            )
+        for other in self.blocks:
+            if np.all(np.minimum(hi, other.hi) - np.maximum(lo, other.lo) > tol):
+                raise ValueError(
+                    f"block [{tuple(lo)}, {tuple(hi)}] overlaps the block "
+                    f"[{tuple(other.lo)}, {tuple(other.hi)}] of fluid {other.fluid.name!r}"
+                )
+        self.blocks.append(new)
+        return self
+
+    # -- body force ---------------------------------------------------------------------
+    @property
+    def gravity(self) -> np.ndarray:
+        return self._gravity
+
+    @gravity.setter
+    def gravity(self, value):
+        self._gravity = self._point("gravity", value)
+
+    # -- derived --------------------------------------------------------------------------
+    @property
+    def fluids(self) -> list[Fluid]:
+        """Distinct fluids in order of first use; a particle's fluid id indexes this list."""
+        seen: list[Fluid] = []
+        for b in self.blocks:
+            if b.fluid not in seen:
+                seen.append(b.fluid)
+        return seen
+
+    def layout(self) -> ParticleLayout:
+        """The initial particles: fluid blocks, then the tank's wall and dummy layers."""
+        if self.tank_geometry is None:
+            raise ValueError("the scene has no tank (scene.tank(lo, hi))")
+        if not self.blocks:
+            raise ValueError("the scene has no fluid (scene.block(fluid, lo, hi))")
+        t, l0 = self.tank_geometry, self.spacing
+        fluids = self.fluids
+        pos, kind, fid = [], [], []
+        for b in self.blocks:
+            sites = geometry.box_sites(t.counts, t.lo, l0, b.lo, b.hi)
+            pos.append(t.lo + (sites + 0.5) * l0)
+            kind.append(np.full(len(sites), Kind.FLUID, np.int8))
+            fid.append(np.full(len(sites), fluids.index(b.fluid), np.int8))
+        wall_pos, layer = geometry.tank_walls(t.counts, t.lo, l0)
+        pos.append(wall_pos)
+        kind.append(np.where(layer <= geometry.WALL_LAYERS, Kind.WALL, Kind.DUMMY).astype(np.int8))
+        fid.append(np.full(len(wall_pos), -1, np.int8))
+        return ParticleLayout(np.concatenate(pos), np.concatenate(kind), np.concatenate(fid))

@@ -1,0 +1,176 @@
+"""A scene compiled into Taichi fields and a pipeline of the effects it calls for.
+
+``Simulation.step`` is the paper's algorithm (Sec. 2.1):
+
+    (a) explicit terms and prediction, Eq. (1)-(2)      explicit.ExplicitStage
+    (b) number density, source term and PPE, Eq. (3)-(5) pressure.poisson
+    (c) pressure gradient and correction, Eq. (6)-(7)   pressure.gradient
+
+Only the effects a scene needs are constructed (``sim.effects``); ``sim.kernels``
+counts every kernel launch by name, so a test can show that an absent effect is never
+compiled or launched.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+
+import numpy as np
+
+from . import runtime
+from .effects.gravity import Gravity
+from .effects.viscosity import Viscosity
+from .explicit import ExplicitStage
+from .geometry import DUMMY_LAYERS, WALL_LAYERS
+from .neighbors import NeighborList, NeighborOverflow
+from .numerics import LatticeConstants, Numerics, check_time_step
+from .particles import Kind, ParticleSet
+from .pressure.gradient import PressureGradient
+from .pressure.poisson import PressurePoisson
+from .scene import Scene
+
+
+class SimulationError(RuntimeError):
+    """A run stopped: ``step``, ``time`` and ``cause`` say where and why; ``last_good``
+    holds the state before the failing step (numpy arrays)."""
+
+    def __init__(self, step: int, time: float, cause: str, last_good: dict | None = None):
+        super().__init__(f"step {step}, t = {time:.6g} s: {cause}")
+        self.step, self.time, self.cause, self.last_good = step, time, cause, last_good
+
+
+class Simulation:
+    def __init__(self, scene: Scene, dt: float, arch: str = "cpu", threads: int | None = None,
+                 deterministic: bool = False, **numerics):
+        if not isinstance(scene, Scene):
+            raise ValueError(f"Simulation needs a taichi_mps.Scene, got {type(scene).__name__}")
+        self.numerics = Numerics().replace(**numerics)
+        layout = scene.layout()  # validates the scene
+        fluids = scene.fluids
+        check_time_step(dt, scene.spacing, max(f.kinematic_viscosity for f in fluids), self.numerics)
+        self.arch = runtime.init(arch, threads=threads, deterministic=deterministic)
+
+        self.scene, self.dim, self.dt = scene, scene.dim, float(dt)
+        self.spacing = scene.spacing
+        self.lattice = LatticeConstants.of(self.dim, self.spacing, self.numerics)
+        self.time, self.step_count = 0.0, 0
+        self.kernels: Counter = Counter()
+
+        # Particles. Walls take the density of the first fluid (single-phase scenes).
+        fid = layout.fluid.astype(int)
+        rho = np.array([f.density for f in fluids])[np.maximum(fid, 0)]
+        nu = np.array([f.kinematic_viscosity for f in fluids])[np.maximum(fid, 0)]
+        nu[fid < 0] = 0.0
+        self.particles = ParticleSet(self.dim, len(layout.position))
+        self.particles.load(layout.position, layout.kind, layout.fluid, rho, nu)
+        self.fluid_count = int(np.sum(layout.kind == Kind.FLUID))
+
+        tank = scene.tank_geometry
+        layers = (WALL_LAYERS + DUMMY_LAYERS) * self.spacing
+        self.bounds = (tank.lo - layers, tank.hi + layers)
+        cutoff = self.numerics.re_max * self.spacing
+        skin = self.numerics.neighbor_skin * self.spacing
+        self.neighbors = NeighborList(
+            self.particles, cutoff, skin,
+            self.bounds[0] - self.spacing, self.bounds[1] + self.spacing, self.spacing,
+        )
+
+        # The pipeline: only what the scene calls for.
+        explicit_effects = []
+        if Gravity.wanted(scene):
+            explicit_effects.append(Gravity(scene.gravity))
+        if Viscosity.wanted(scene):
+            explicit_effects.append(Viscosity(self.particles, self.neighbors, self.lattice))
+        self.explicit = ExplicitStage(self.particles, self.neighbors, explicit_effects)
+        self.poisson = PressurePoisson(self.particles, self.neighbors, self.lattice, self.numerics)
+        self.gradient = PressureGradient(
+            self.particles, self.neighbors, self.lattice, self.numerics, self.bounds
+        )
+        self.effects = [e.name for e in explicit_effects] + ["pressure"]
+        self.last: dict = {}
+
+    # -- the algorithm -------------------------------------------------------------------
+    def step(self) -> dict:
+        """Advance one time step; returns this step's numbers (see ``last``)."""
+        dt = self.dt
+        try:
+            if self.explicit.effects:
+                self._update_neighbors()                      # at r^k (viscosity needs it)
+            self._launch(self.explicit.name, self.explicit.run, dt)   # (a) u*, r*
+            self._update_neighbors()                          # at r*
+            self._launch(self.poisson.name, self.poisson.assemble, dt)  # (b) n*, S, A
+            iterations, residual = self._launch(self.poisson.solver.name, self.poisson.solve)
+            self._launch(self.gradient.name, self.gradient.correct, dt)  # (c) u', r
+        except NeighborOverflow as e:
+            self._fail(str(e))
+        self.time += dt
+        self.step_count += 1
+        self._check(iterations, residual)
+        return self.last
+
+    def _update_neighbors(self):
+        before = self.neighbors.builds
+        self.neighbors.update()
+        if self.neighbors.builds != before:
+            self.kernels["neighbors.sort"] += 1
+            self.kernels["neighbors.collect"] += 1
+
+    def _launch(self, name, fn, *args):
+        self.kernels[name] += 1
+        return fn(*args)
+
+    def _check(self, iterations: int, residual: float):
+        max_speed, kinetic, bad, escaped, fluid = self.gradient.health.to_numpy()
+        courant = max_speed * self.dt / self.spacing
+        self.last = {
+            "t": self.time, "step": self.step_count, "dt": self.dt,
+            "kinetic_energy": kinetic * self.spacing**self.dim, "max_speed": max_speed,
+            "courant": courant, "ppe_iterations": iterations, "ppe_residual": residual,
+            "fluid_particles": int(fluid), "particles": int(self.particles.count[None]),
+        }
+        if bad > 0:
+            self._fail(f"{int(bad)} particle(s) have a non-finite velocity (NaN/inf)")
+        if escaped > 0:
+            self._fail(f"{int(escaped)} fluid particle(s) left the domain through the walls")
+        if iterations >= self.numerics.max_iterations and residual > self.numerics.tolerance:
+            self._fail(
+                f"the PPE did not converge: residual {residual:.3g} > tolerance "
+                f"{self.numerics.tolerance:g} after {iterations} iterations "
+                "(raise max_iterations, or the flow is blowing up)"
+            )
+        if courant > self.numerics.courant_limit:
+            self._fail(
+                f"Courant number {courant:.3g} = max|u| dt / l0 (max|u| = {max_speed:.3g} m/s) "
+                f"exceeds the limit {self.numerics.courant_limit}: reduce dt below "
+                f"{self.numerics.courant_limit * self.spacing / max(max_speed, 1e-300):.3g} s"
+            )
+
+    def _fail(self, cause: str):
+        raise SimulationError(self.step_count, self.time, cause, self.explicit.last_good_state())
+
+    # -- observers -----------------------------------------------------------------------
+    def state(self) -> dict:
+        """Numpy copy of the particles: position, velocity, pressure, number_density,
+        kind, fluid, and the time."""
+        s = self.particles.to_numpy()
+        s["time"] = self.time
+        return s
+
+    def run(self, until: float, every: float | None = None, out=None, **options):
+        """Advance to t = ``until``. With ``out``: a frame (PNG + .npz snapshot) every
+        ``every`` seconds, ``stats.csv`` per step and a video; see output.run."""
+        from .output import run
+
+        return run(self, until=until, every=every, out=out, **options)
+
+    def steps_until(self, until: float) -> int:
+        return max(0, int(math.ceil((until - self.time) / self.dt - 1e-9)))
+
+    def advance(self, steps: int) -> float:
+        """Run ``steps`` steps without observers; returns wall seconds."""
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            self.step()
+        return time.perf_counter() - t0
