@@ -1,4 +1,4 @@
-"""Command line: ``taichi-mps run SCENE``, ``taichi-mps bench``.
+"""Command line: ``taichi-mps run SCENE``, ``taichi-mps bench``, ``taichi-mps validate CASE``.
 
 A scene script (see scenes/) defines
 
@@ -88,8 +88,9 @@ def cmd_run(args) -> int:
     print(f"{Path(args.scene).name}: {sim.fluid_count} fluid / {sim.particles.count[None]} "
           f"particles, dt = {sim.dt:g} s, effects: {', '.join(sim.effects)}")
     try:
+        same_color = color == run_defaults.get("color", "speed")
         summary = sim.run(until=until, every=every, out=out, color=color,
-                          color_range=run_defaults.get("color_range") if color == run_defaults.get("color", "speed") else None,
+                          color_range=run_defaults.get("color_range") if same_color else None,
                           video=not args.no_video, progress=not args.no_progress)
     except SimulationError as e:
         print(f"taichi-mps: run stopped at {e}\n  frames and stats so far, failure.txt and "
@@ -106,6 +107,25 @@ def cmd_bench(args) -> int:
     from .bench import main as bench_main
 
     return bench_main(sizes=args.sizes, steps=args.steps, arch=args.arch, out=args.out)
+
+
+def cmd_validate(args) -> int:
+    import json
+
+    from . import validation
+
+    out = Path(args.out or f"renders/{args.case}")
+    if args.case == "hydrostatic":
+        for spacing in args.spacings or (0.01, 0.005):
+            result = validation.hydrostatic(spacing=spacing, until=args.until or 1.0, out=out)
+            print(json.dumps(result))
+    else:
+        runs = validation.dam_break(resolutions=args.resolutions or (20, 40),
+                                    until=args.until or 1.0, out=out)
+        for r in runs:
+            print(f"a/l0 = {r['resolution']}: front Z = {r['Z'][-1]:.3f} at T = {r['T'][-1]:.3f}")
+        print(f"wrote {out / 'front.csv'} and {out / 'front.png'}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -134,6 +154,14 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--arch", choices=["cpu", "cuda"], default="cpu")
     bench.add_argument("--out", default=None, help="also write the table as CSV here")
     bench.set_defaults(func=cmd_bench)
+
+    validate = sub.add_parser("validate", help="run a validation case: numbers + plot")
+    validate.add_argument("case", choices=["hydrostatic", "dam_break"])
+    validate.add_argument("--until", type=float)
+    validate.add_argument("--spacings", type=float, nargs="+", help="hydrostatic: l0 values")
+    validate.add_argument("--resolutions", type=int, nargs="+", help="dam break: a / l0 values")
+    validate.add_argument("--out")
+    validate.set_defaults(func=cmd_validate)
     return parser
 
 

@@ -56,7 +56,8 @@ class Simulation:
         self.spacing = scene.spacing
         self.lattice = LatticeConstants.of(self.dim, self.spacing, self.numerics)
         self.time, self.step_count = 0.0, 0
-        self.kernels: Counter = Counter()
+        self.kernels: Counter = Counter()        # launches per kernel name
+        self.stage_seconds: Counter = Counter()  # wall seconds per stage (CPU: synchronous)
 
         # Particles. Walls take the density of the first fluid (single-phase scenes).
         fid = layout.fluid.astype(int)
@@ -111,15 +112,20 @@ class Simulation:
         return self.last
 
     def _update_neighbors(self):
+        t0 = time.perf_counter()
         before = self.neighbors.builds
         self.neighbors.update()
         if self.neighbors.builds != before:
             self.kernels["neighbors.sort"] += 1
             self.kernels["neighbors.collect"] += 1
+        self.stage_seconds["neighbors"] += time.perf_counter() - t0
 
     def _launch(self, name, fn, *args):
+        t0 = time.perf_counter()
         self.kernels[name] += 1
-        return fn(*args)
+        result = fn(*args)
+        self.stage_seconds[name] += time.perf_counter() - t0
+        return result
 
     def _check(self, iterations: int, residual: float):
         max_speed, kinetic, bad, escaped, fluid = self.gradient.health.to_numpy()

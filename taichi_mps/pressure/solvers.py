@@ -29,26 +29,32 @@ class _Solver:
 
     @ti.func
     def off_diagonal(self, i, x: ti.template()):
-        """sum_j w_ij x_j over the unknown neighbours of row i."""
+        """sum_j w_ij x_j over row i (unknown columns only, after prepare)."""
         s = 0.0
         for k in range(self.sys.row_length[i]):
-            j = self.sys.col[i, k]
-            if self.sys.unknown[j]:
-                s += self.sys.w[i, k] * x[j]
+            s += self.sys.w[i, k] * x[self.sys.col[i, k]]
         return s
 
     @ti.func
     def prepare(self, x: ti.template()):
-        """b_i = rhs_i + sum over imposed-pressure neighbours w_ij p_j; returns ||b||^2."""
+        """Move the imposed-pressure columns to the right-hand side,
+        b_i = rhs_i + sum_j w_ij p_j, and compact each row to its unknown columns so
+        the iterations need no test. Returns ||b||^2."""
         bb = 0.0
         for i in range(self.sys.p.count[None]):
             self.b[i] = 0.0
             if self.sys.unknown[i]:
                 s = self.sys.rhs[i]
+                m = 0
                 for k in range(self.sys.row_length[i]):
                     j = self.sys.col[i, k]
-                    if not self.sys.unknown[j]:
+                    if self.sys.unknown[j]:
+                        self.sys.col[i, m] = j
+                        self.sys.w[i, m] = self.sys.w[i, k]
+                        m += 1
+                    else:
                         s += self.sys.w[i, k] * x[j]
+                self.sys.row_length[i] = m
                 self.b[i] = s
                 bb += s * s
         return ti.max(bb, 1e-300)

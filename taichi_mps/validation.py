@@ -1,0 +1,143 @@
+"""Validation cases: run a scene, compare with its reference, write a plot and numbers.
+
+``taichi-mps validate hydrostatic|dam_break`` runs them; the tests run coarse versions
+and check the numbers. Observers only: everything here reads ``sim.state()``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .particles import Kind
+
+SCENES = Path(__file__).resolve().parent.parent / "scenes"
+G = 9.81
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def probe_pressure(state: dict, points: np.ndarray, radius: float) -> np.ndarray:
+    """Pressure at probe points: the MPS-weighted mean w = re/r - 1 of the fluid particles
+    within ``radius`` (NaN where none)."""
+    fluid = state["kind"] == Kind.FLUID
+    x, p = state["position"][fluid], state["pressure"][fluid]
+    out = np.full(len(points), np.nan)
+    for k, q in enumerate(points):
+        r = np.linalg.norm(x - q, axis=1)
+        near = r < radius
+        if near.any():
+            w = radius / np.maximum(r[near], 1e-12 * radius) - 1.0
+            out[k] = np.sum(w * p[near]) / np.sum(w)
+    return out
+
+
+def _simulation(scene_file: str, settings: dict):
+    from .cli import load_scene_module, make_simulation
+
+    module = load_scene_module(SCENES / scene_file)
+    return module, make_simulation(module, [f"{k}={v!r}" for k, v in settings.items()])
+
+
+def hydrostatic(spacing=0.01, height=0.3, width=0.2, until=1.0, settle=0.5, samples=50,
+                out=None, **numerics) -> dict:
+    """Still water column: time-mean probe pressure along the centre line against
+    rho g (H - y) over t in [settle, until]; the free surface is taken at the block top H
+    (half a spacing above the top particle row, where p = 0 is imposed on it)."""
+    module, sim = _simulation("hydrostatic.py", {"spacing": spacing, "height": height,
+                                                "width": width, **numerics})
+    rho = sim.scene.fluids[0].density
+    ys = np.arange(1.5 * spacing, height - 2.0 * spacing, spacing)   # below the surface rows
+    points = np.stack([np.full_like(ys, width / 2), ys], axis=1)
+    sim.run(until=settle)
+    times, profiles, speeds = [], [], []
+    step_every = max(1, sim.steps_until(until) // samples)
+    while sim.time < until - 1e-12:
+        sim.advance(min(step_every, sim.steps_until(until)))
+        state = sim.state()
+        fluid = state["kind"] == Kind.FLUID
+        times.append(sim.time)
+        profiles.append(probe_pressure(state, points, sim.lattice.re_n))
+        speeds.append(float(np.linalg.norm(state["velocity"][fluid], axis=1).max()))
+    profiles = np.array(profiles)
+    reference = rho * G * (height - ys)
+    mean = np.nanmean(profiles, axis=0)
+    result = {
+        "spacing": spacing, "dt": sim.dt, "source_term": sim.numerics.source_term,
+        "l2_error": float(np.sqrt(np.nanmean((mean - reference) ** 2) / np.mean(reference**2))),
+        "oscillation": float(np.nanstd(profiles[:, 0]) / (rho * G * height)),
+        "max_speed": float(max(speeds)),
+        "max_speed_over_sqrt_gH": float(max(speeds) / np.sqrt(G * height)),
+        "window": [settle, until],
+    }
+    if out is not None:
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        plt = _plt()
+        fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+        ax[0].plot(reference, ys, "k-", label=r"$\rho g (H - y)$")
+        ax[0].plot(mean, ys, "o", ms=3, label=f"MPS, mean over t = {settle}-{until} s")
+        ax[0].set(xlabel="pressure [Pa]", ylabel="y [m]", title=f"L2 error {result['l2_error']:.2%}")
+        ax[0].legend()
+        ax[1].plot(times, profiles[:, 0] / (rho * G * height), label=f"probe y = {ys[0]:.3f} m")
+        ax[1].set(xlabel="t [s]", ylabel=r"$p / \rho g H$",
+                  title=f"std {result['oscillation']:.3f}, max |u| {result['max_speed']:.3f} m/s")
+        ax[1].legend()
+        fig.tight_layout()
+        fig.savefig(out / f"hydrostatic_l0_{spacing:g}.png", dpi=90)
+        plt.close(fig)
+        (out / f"hydrostatic_l0_{spacing:g}.json").write_text(json.dumps(result, indent=1))
+    return result
+
+
+def dam_break_front(resolution=20, until=1.0, samples=100, a=0.146, **numerics) -> dict:
+    """Surge front x_front(t) (the largest x of the fluid on the tank floor, within 2 l0
+    of it) in the units of Martin & Moyce: Z = x/a against T = t sqrt(2 g / a)."""
+    module, sim = _simulation("dam_break.py", {"resolution": resolution, "a": a, **numerics})
+    times, fronts = [0.0], [a]
+    step_every = max(1, sim.steps_until(until) // samples)
+    floor = 2 * sim.spacing
+    while sim.time < until - 1e-12:
+        sim.advance(min(step_every, sim.steps_until(until)))
+        s = sim.state()
+        low = (s["kind"] == Kind.FLUID) & (s["position"][:, 1] < floor)
+        times.append(sim.time)
+        fronts.append(float(s["position"][low, 0].max() + 0.5 * sim.spacing) if low.any() else np.nan)
+    t, x = np.array(times), np.array(fronts)
+    return {"resolution": resolution, "spacing": sim.spacing, "dt": sim.dt,
+            "particles": int(sim.particles.count[None]),
+            "T": t * np.sqrt(2 * G / a), "Z": x / a, "t": t, "x": x}
+
+
+def dam_break(resolutions=(20, 40), until=1.0, out="renders/dam_break_front", **numerics) -> list:
+    """Front position at several resolutions: CSV + plot; the differences between them
+    are the resolution error (no experiment data is bundled)."""
+    runs = [dam_break_front(r, until=until, **numerics) for r in resolutions]
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "front.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["resolution", "t", "x_front", "T", "Z"])
+        for r in runs:
+            for row in zip(r["t"], r["x"], r["T"], r["Z"], strict=True):
+                w.writerow([r["resolution"], *(f"{v:.6g}" for v in row)])
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for r in runs:
+        ax.plot(r["T"], r["Z"], label=f"a/l0 = {r['resolution']} ({r['particles']} particles)")
+    ax.set(xlabel=r"$T = t \sqrt{2g/a}$", ylabel="Z = front / a", title="Dam break surge front")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "front.png", dpi=90)
+    plt.close(fig)
+    return runs
