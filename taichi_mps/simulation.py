@@ -3,6 +3,7 @@
 ``Simulation.step`` is the paper's algorithm (Sec. 2.1):
 
     (a) explicit terms and prediction, Eq. (1)-(2)      explicit.ExplicitStage
+        collisions of too-close pairs                   effects.collision
     (b) number density, source term and PPE, Eq. (3)-(5) pressure.poisson
     (c) pressure gradient and correction, Eq. (6)-(7)   pressure.gradient
 
@@ -20,6 +21,7 @@ from collections import Counter
 import numpy as np
 
 from . import runtime
+from .effects.collision import Collision
 from .effects.gravity import Gravity
 from .effects.viscosity import Viscosity
 from .explicit import ExplicitStage
@@ -85,11 +87,16 @@ class Simulation:
         if Viscosity.wanted(scene):
             explicit_effects.append(Viscosity(self.particles, self.neighbors, self.lattice))
         self.explicit = ExplicitStage(self.particles, self.neighbors, explicit_effects)
+        self.collision = None
+        if Collision.wanted(self.numerics):
+            self.collision = Collision(self.particles, self.neighbors, self.numerics, self.spacing)
         self.poisson = PressurePoisson(self.particles, self.neighbors, self.lattice, self.numerics)
         self.gradient = PressureGradient(
             self.particles, self.neighbors, self.lattice, self.numerics, self.bounds
         )
         self.effects = [e.name for e in explicit_effects] + ["pressure"]
+        if self.collision is not None:
+            self.effects.append(self.collision.name)
         self.last: dict = {}
 
     # -- the algorithm -------------------------------------------------------------------
@@ -101,6 +108,9 @@ class Simulation:
                 self._update_neighbors()                      # at r^k (viscosity needs it)
             self._launch(self.explicit.name, self.explicit.run, dt)   # (a) u*, r*
             self._update_neighbors()                          # at r*
+            if self.collision is not None:
+                self._launch(self.collision.name, self.collision.apply, dt)
+                self._update_neighbors()
             self._launch(self.poisson.name, self.poisson.assemble, dt)  # (b) n*, S, A
             iterations, residual = self._launch(self.poisson.solver.name, self.poisson.solve)
             self._launch(self.gradient.name, self.gradient.correct, dt)  # (c) u', r
