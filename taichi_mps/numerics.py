@@ -32,7 +32,7 @@ class Numerics:
     mixed_beta: float = 0.6          # Eq. (3) beta
     mixed_gamma: float = 0.003       # Eq. (3) gamma
     solver: str = "cg"               # "cg" (Jacobi-preconditioned CG) | "jacobi"
-    tolerance: float = 1e-6          # PPE relative residual ||b - Ax|| / ||b||
+    tolerance: float = 1e-4          # PPE relative residual ||b - Ax|| / ||b|| (see BENCHMARKS.md)
     max_iterations: int = 3000       # PPE iteration cap; reaching it unconverged stops the run
     jacobi_relaxation: float = 0.8   # weighted-Jacobi omega
     gradient: str = "min"            # "min": p_j - min(p) (Koshizuka); "difference": p_j - p_i
