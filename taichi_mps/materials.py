@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 
@@ -23,6 +24,10 @@ class Fluid:
     def __post_init__(self):
         if not self.name:
             raise ValueError("Fluid name must be a non-empty string")
+        for field in ("density", "kinematic_viscosity", "surface_tension"):
+            value = getattr(self, field)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"Fluid {self.name!r}: {field} must be a number, got {value!r}")
         if not (self.density > 0.0) or self.density != self.density:
             raise ValueError(
                 f"Fluid {self.name!r}: density must be > 0 kg/m^3, got {self.density}"

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass
 
 from . import operators
@@ -66,8 +67,11 @@ class Numerics:
     def check(self) -> Numerics:
         for name, (lo, hi) in self.RANGES.items():
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo <= v <= hi):
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not (lo <= v <= hi):
                 raise ValueError(f"numerics {name} must be a number in [{lo}, {hi}], got {v!r}")
+        if float(self.max_iterations) != int(self.max_iterations):
+            raise ValueError(f"numerics max_iterations must be a whole number, got {self.max_iterations!r}")
+        self.max_iterations = int(self.max_iterations)
         for name, allowed in self.CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"numerics {name} must be one of {allowed}, got {getattr(self, name)!r}")
@@ -118,7 +122,7 @@ class LatticeConstants:
 
 
 def check_time_step(dt: float, spacing: float, max_viscosity: float, num: Numerics) -> None:
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+    if isinstance(dt, bool) or not (isinstance(dt, numbers.Real) and math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a finite number > 0 s, got {dt!r}")
     if max_viscosity > 0:
         limit = num.viscous_limit * spacing**2 / max_viscosity

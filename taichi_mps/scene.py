@@ -8,6 +8,7 @@ parameter and the allowed range, so a bad scene fails before any kernel runs.
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 from dataclasses import dataclass
 
@@ -45,11 +46,13 @@ class Scene:
     """A 2D (or 3D) MPS scene on a lattice of spacing ``spacing`` (l0, metres)."""
 
     def __init__(self, dim: int = 2, spacing: float = 0.01):
-        if dim not in (2, 3):
-            raise ValueError(f"Scene dim must be 2 or 3, got {dim}")
-        if not (isinstance(spacing, (int, float)) and math.isfinite(spacing) and spacing > 0):
+        if isinstance(dim, bool) or not isinstance(dim, numbers.Integral) or dim not in (2, 3):
+            raise ValueError(f"Scene dim must be the integer 2 or 3, got {dim!r}")
+        if isinstance(spacing, bool) or not (
+            isinstance(spacing, numbers.Real) and math.isfinite(spacing) and spacing > 0
+        ):
             raise ValueError(f"Scene spacing (l0) must be a finite number > 0 m, got {spacing}")
-        self.dim = dim
+        self.dim = int(dim)
         self.spacing = float(spacing)
         self.tank_geometry: Tank | None = None
         self.blocks: list[Block] = []

@@ -1,0 +1,128 @@
+"""Effects on demand: a scene gets only the explicit terms it needs, and an absent
+effect is never constructed, compiled or launched."""
+
+import numpy as np
+import pytest
+
+import taichi_mps as mps
+import taichi_mps.simulation as simulation_module
+from taichi_mps.effects.collision import Collision
+from taichi_mps.effects.gravity import Gravity
+from taichi_mps.effects.viscosity import Viscosity
+from taichi_mps.particles import Kind
+
+L0 = 0.01
+DT = 1e-3
+
+
+def scene(nu=0.0, gravity=(0.0, 0.0)):
+    fluid = mps.Fluid("fluid", density=1000.0, kinematic_viscosity=nu)
+    s = mps.Scene(dim=2, spacing=L0)
+    s.tank((0.0, 0.0), (0.15, 0.15))
+    s.block(fluid, (0.0, 0.0), (0.08, 0.06))
+    s.gravity = gravity
+    return s
+
+
+@pytest.fixture(scope="module")
+def still():
+    """Inviscid fluid, no gravity, collisions off, built with the effect classes
+    booby-trapped: it must construct none of them."""
+
+    class NoGravity(Gravity):
+        def __init__(self, *args, **kwargs):
+            raise AssertionError("Gravity constructed for a scene without gravity")
+
+    class NoViscosity(Viscosity):
+        def __init__(self, *args, **kwargs):
+            raise AssertionError("Viscosity constructed for an inviscid scene")
+
+    class NoCollision(Collision):
+        def __init__(self, *args, **kwargs):
+            raise AssertionError("Collision constructed with collision_distance = 0")
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(simulation_module, "Gravity", NoGravity)
+        mp.setattr(simulation_module, "Viscosity", NoViscosity)
+        mp.setattr(simulation_module, "Collision", NoCollision)
+        sim = mps.Simulation(scene(), dt=DT, collision_distance=0.0)
+    sim.initial = sim.state()
+    for _ in range(4):
+        sim.step()
+    return sim
+
+
+def test_inviscid_without_gravity_has_only_pressure(still):
+    assert still.effects == ["pressure"]
+    assert still.explicit.effects == []
+    assert "viscosity" not in still.explicit.name and "gravity" not in still.explicit.name
+
+
+def test_absent_effects_never_launched(still):
+    assert still.step_count == 4
+    names = list(still.kernels)
+    assert not [k for k in names if any(e in k for e in ("viscosity", "gravity", "collision"))]
+    # the stages that do run were counted, once per step
+    assert still.kernels[still.explicit.name] == 4
+    assert still.kernels[still.gradient.name] == 4
+    assert still.kernels[still.poisson.name] == 4
+
+
+def test_scene_at_rest_stays_exactly_at_rest(still):
+    state = still.state()
+    fluid = state["kind"] == Kind.FLUID
+    assert fluid.sum() == 8 * 6
+    assert np.all(state["velocity"] == 0.0)
+    assert np.array_equal(state["position"], still.initial["position"])
+    assert still.last["max_speed"] == 0.0 and still.last["kinetic_energy"] == 0.0
+
+
+def test_at_rest_with_default_numerics():
+    """Same still scene with every default stage (collisions included) on."""
+    sim = mps.Simulation(scene(), dt=DT)
+    initial = sim.state()
+    for _ in range(3):
+        sim.step()
+    state = sim.state()
+    assert np.all(state["velocity"] == 0.0) and np.all(state["pressure"] == 0.0)
+    assert np.array_equal(state["position"], initial["position"])
+    assert sim.kernels["collision"] == (3 if "collision" in sim.effects else 0)
+
+
+@pytest.mark.parametrize(
+    "nu, gravity, collision, effects",
+    [
+        (0.0, (0.0, 0.0), 0.0, ["pressure"]),
+        (0.0, (0.0, 0.0), 0.5, ["pressure", "collision"]),
+        (0.0, (0.0, -9.81), 0.0, ["gravity", "pressure"]),
+        (1e-6, (0.0, 0.0), 0.0, ["viscosity", "pressure"]),
+        (1e-6, (0.0, -9.81), 0.5, ["gravity", "viscosity", "pressure", "collision"]),
+        (0.0, (0.5, 0.0), 0.0, ["gravity", "pressure"]),  # any non-zero component
+    ],
+)
+def test_effects_listed_as_needed(nu, gravity, collision, effects):
+    # no kernel runs here: nothing compiles
+    sim = mps.Simulation(scene(nu, gravity), dt=DT, collision_distance=collision)
+    assert sim.effects == effects
+    explicit = [e for e in effects if e in ("gravity", "viscosity")]
+    assert [e.name for e in sim.explicit.effects] == explicit
+    for name in ("gravity", "viscosity"):
+        assert (name in sim.explicit.name) == (name in effects)
+    assert (sim.collision is not None) == (collision > 0)
+
+
+def test_viscous_with_gravity_launches_both():
+    sim = mps.Simulation(scene(1e-6, (0.0, -9.81)), dt=DT)
+    assert sim.effects[:3] == ["gravity", "viscosity", "pressure"]
+    sim.step()
+    explicit = [k for k in sim.kernels if k.startswith("explicit")]
+    assert explicit == [sim.explicit.name]
+    assert "gravity" in explicit[0] and "viscosity" in explicit[0]
+    assert sim.kernels[explicit[0]] == 1
+    # an optional stage is launched exactly when it is listed
+    assert (sim.kernels["collision"] == 1) == ("collision" in sim.effects)
+    # gravity acted: after one step the fluid moves down, on average by at most
+    # g dt (the floor pushes back)
+    state = sim.state()
+    v = state["velocity"][state["kind"] == Kind.FLUID]
+    assert -9.81 * DT * (1 + 1e-9) <= v[:, 1].mean() < 0.0
