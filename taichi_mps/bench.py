@@ -68,7 +68,8 @@ def main(sizes=None, steps: int = 300, arch: str = "cpu", out=None) -> int:
     print("| particles | " + " | ".join(names) + " |")
     print("|" + "---|" * (len(names) + 1))
     for r in rows:
-        print(f"| {r['particles']} | " + " | ".join(f"{100 * r['stages'].get(k, 0):.0f}%" for k in names) + " |")
+        shares = " | ".join(f"{100 * r['stages'].get(k, 0):.0f}%" for k in names)
+        print(f"| {r['particles']} | {shares} |")
     if out:
         with open(out, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=[k for k in rows[0] if k != "stages"] + names)
