@@ -167,7 +167,3 @@ class NeighborList:
         return out
 
 
-def grid_extent(lo, hi, margin: float):
-    """Bounds of the neighbour grid: the particles' bounding box widened by ``margin``."""
-    return np.asarray(lo) - margin, np.asarray(hi) + margin
-

@@ -2,6 +2,12 @@
 
 Effective radii are in units of the spacing l0. n0 and lambda are computed from the
 ideal lattice of the scene's spacing (operators.lattice_*), never hard-coded.
+
+re_gradient defaults to 3.1 l0, the Laplacian's radius, rather than Koshizuka's 2.1: with
+2.1 a row-alternating (odd-even) particle mode, which the number density does not see
+to first order, grows from the floor and the free surface of a resting column; the
+wider, consistent stencil cuts the kinetic energy of that noise by 5-10x and the
+hydrostatic pressure error from 3.8% to 1.1% at l0 = 0.01 m (BENCHMARKS.md).
 """
 
 from __future__ import annotations
@@ -24,7 +30,7 @@ class Numerics:
     ``--set name=value`` on the command line."""
 
     re_number_density: float = 2.1   # l0; number density, free surface, PPE source
-    re_gradient: float = 2.1         # l0; pressure gradient, Eq. (6)
+    re_gradient: float = 3.1         # l0; pressure gradient, Eq. (6); see below
     re_laplacian: float = 3.1        # l0; viscosity and PPE Laplacian, Eq. (1)
     surface_beta: float = 0.97       # free surface where n* < beta n0
     source_term: str = "standard"    # "standard" Eq. (4) | "mixed" Eq. (3)

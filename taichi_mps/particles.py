@@ -26,7 +26,6 @@ class ParticleSet:
 
     def __init__(self, dim: int, capacity: int):
         self.dim, self.capacity = dim, capacity
-        vec = ti.types.vector(dim, REAL)
         self.position = ti.Vector.field(dim, REAL, capacity)
         self.velocity = ti.Vector.field(dim, REAL, capacity)
         self.pressure = ti.field(REAL, capacity)
@@ -37,7 +36,6 @@ class ParticleSet:
         self.viscosity = ti.field(REAL, capacity)        # nu of the particle's fluid
         self.free_surface = ti.field(ti.i8, capacity)    # 1: Dirichlet p = 0 in the PPE
         self.count = ti.field(ti.i32, ())                # slots in use: [0, count)
-        self._vec = vec
 
     def load(self, position, kind, fluid, density, viscosity):
         n = len(position)

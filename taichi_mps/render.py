@@ -17,9 +17,9 @@ import taichi as ti
 from PIL import Image, ImageDraw, ImageFont
 
 from . import runtime
+from .particles import Kind
 
-#: Particle kind codes, the same as ``taichi_mps.particles.Kind``.
-FLUID, WALL, DUMMY, INACTIVE = 0, 1, 2, 3
+FLUID, WALL, DUMMY, INACTIVE = (int(k) for k in Kind)
 
 BACKGROUND_RGB = (255, 255, 255)
 TEXT_RGB = (0, 0, 0)

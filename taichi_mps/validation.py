@@ -60,7 +60,7 @@ def hydrostatic(spacing=0.01, height=0.3, width=0.2, until=1.0, settle=0.5, samp
     ys = np.arange(1.5 * spacing, height - 2.0 * spacing, spacing)   # below the surface rows
     points = np.stack([np.full_like(ys, width / 2), ys], axis=1)
     sim.run(until=settle)
-    times, profiles, speeds = [], [], []
+    times, profiles, speeds, rms = [], [], [], []
     step_every = max(1, sim.steps_until(until) // samples)
     while sim.time < until - 1e-12:
         sim.advance(min(step_every, sim.steps_until(until)))
@@ -68,7 +68,9 @@ def hydrostatic(spacing=0.01, height=0.3, width=0.2, until=1.0, settle=0.5, samp
         fluid = state["kind"] == Kind.FLUID
         times.append(sim.time)
         profiles.append(probe_pressure(state, points, sim.lattice.re_n))
-        speeds.append(float(np.linalg.norm(state["velocity"][fluid], axis=1).max()))
+        speed = np.linalg.norm(state["velocity"][fluid], axis=1)
+        speeds.append(float(speed.max()))
+        rms.append(float(np.sqrt(np.mean(speed**2))))
     profiles = np.array(profiles)
     reference = rho * G * (height - ys)
     mean = np.nanmean(profiles, axis=0)
@@ -78,6 +80,7 @@ def hydrostatic(spacing=0.01, height=0.3, width=0.2, until=1.0, settle=0.5, samp
         "oscillation": float(np.nanstd(profiles[:, 0]) / (rho * G * height)),
         "max_speed": float(max(speeds)),
         "max_speed_over_sqrt_gH": float(max(speeds) / np.sqrt(G * height)),
+        "rms_speed": float(np.mean(rms)),
         "window": [settle, until],
     }
     if out is not None:

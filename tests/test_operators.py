@@ -35,7 +35,7 @@ def test_lattice_constants_table(re):
 def test_lattice_constants_reach_the_simulation_numerics():
     from taichi_mps.numerics import LatticeConstants, Numerics
 
-    lat = LatticeConstants.of(2, L0, Numerics(re_laplacian=4.0))
+    lat = LatticeConstants.of(2, L0, Numerics(re_gradient=2.1, re_laplacian=4.0))
     assert lat.n0 == pytest.approx(TABLE[2.1][0], rel=1e-4)
     assert lat.n0_grad == pytest.approx(TABLE[2.1][0], rel=1e-4)
     assert lat.n0_lap == pytest.approx(TABLE[4.0][0], rel=1e-4)
