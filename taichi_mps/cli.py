@@ -115,13 +115,18 @@ def cmd_validate(args) -> int:
     from . import validation
 
     out = Path(args.out or f"renders/{args.case}")
+    settings = {}
+    for pair in args.set or []:
+        key, _, text = pair.partition("=")
+        settings[key] = _value(text)
     if args.case == "hydrostatic":
         for spacing in args.spacings or (0.01, 0.005):
-            result = validation.hydrostatic(spacing=spacing, until=args.until or 1.0, out=out)
+            result = validation.hydrostatic(spacing=spacing, until=args.until or 1.0, out=out,
+                                            **settings)
             print(json.dumps(result))
     else:
         runs = validation.dam_break(resolutions=args.resolutions or (20, 40),
-                                    until=args.until or 1.0, out=out)
+                                    until=args.until or 1.0, out=out, **settings)
         for r in runs:
             print(f"a/l0 = {r['resolution']}: front Z = {r['Z'][-1]:.3f} at T = {r['T'][-1]:.3f}")
         print(f"wrote {out / 'front.csv'} and {out / 'front.png'}")
@@ -161,6 +166,8 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument("--spacings", type=float, nargs="+", help="hydrostatic: l0 values")
     validate.add_argument("--resolutions", type=int, nargs="+", help="dam break: a / l0 values")
     validate.add_argument("--out")
+    validate.add_argument("--set", action="append", metavar="KEY=VALUE",
+                          help="scene parameter or numerics setting (repeatable)")
     validate.set_defaults(func=cmd_validate)
     return parser
 
