@@ -18,6 +18,7 @@ from .runtime import REAL, serial_light_loops
 class ExplicitStage:
     def __init__(self, particles, neighbors, effects):
         self.p, self.nb, self.effects = particles, neighbors, list(effects)
+        self.prepared = [e for e in self.effects if hasattr(e, "prepare")]  # need a first pass
         cap, dim = particles.capacity, particles.dim
         self.velocity_star = ti.Vector.field(dim, REAL, cap)
         self.backup_position = ti.Vector.field(dim, REAL, cap)
@@ -28,6 +29,10 @@ class ExplicitStage:
     @ti.kernel
     def run(self, dt: REAL):
         p = self.p
+        if ti.static(len(self.prepared) > 0):
+            for i in range(p.count[None]):
+                for e in ti.static(self.prepared):
+                    e.prepare(i)
         if ti.static(len(self.effects) > 0):
             for i in range(p.count[None]):
                 if p.kind[i] == Kind.FLUID:

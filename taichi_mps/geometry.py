@@ -41,6 +41,23 @@ def tank_walls(counts: np.ndarray, lo: np.ndarray, spacing: float,
     return lo + (sites + 0.5) * spacing, layer
 
 
+def channel_walls(counts: np.ndarray, lo: np.ndarray, spacing: float, extension: int,
+                  wall_layers: int = WALL_LAYERS, dummy_layers: int = DUMMY_LAYERS):
+    """Walls below and above a channel of ``counts`` interior sites along axis 0 (the
+    flow direction), open at both ends and extended ``extension`` sites past them so
+    the particles at the inlet and outlet see a full wall. Layer 1 touches the fluid."""
+    total = wall_layers + dummy_layers
+    axes = [np.arange(-extension, int(counts[0]) + extension)]
+    axes += [np.arange(-total, int(n) + total) for n in counts[1:]]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(counts))
+    across = grid[:, 1:]
+    below = np.clip(-across, 0, None)
+    above = np.clip(across - (counts[1:] - 1), 0, None)
+    layer = np.maximum(below, above).max(axis=1)
+    keep = layer > 0
+    return lo + (grid[keep] + 0.5) * spacing, layer[keep]
+
+
 def box_sites(counts: np.ndarray, lo: np.ndarray, spacing: float, box_lo, box_hi):
     """Interior lattice sites (indices) whose centres lie strictly inside [box_lo, box_hi]."""
     box_lo, box_hi = np.asarray(box_lo, float), np.asarray(box_hi, float)

@@ -52,6 +52,7 @@ class NeighborList:
         self.overflow = ti.field(ti.i32, ())                # largest count that did not fit
         self.max_displacement = ti.field(REAL, ())
         self.builds = 0
+        self.stale = False
         self._lo = ti.Vector(list(self.lo), dt=REAL)
         self._cells = ti.Vector(list(self.cells), dt=ti.i32)
 
@@ -131,10 +132,15 @@ class NeighborList:
 
     def update(self):
         """Rebuild when some particle has moved more than skin/2 since the last build
-        (``max_displacement`` is kept by the kernels that move particles)."""
-        if self.builds == 0 or self.max_displacement[None] > 0.5 * self.skin:
+        (``max_displacement`` is kept by the kernels that move particles), or when
+        particles were added or removed (:meth:`invalidate`)."""
+        if self.builds == 0 or self.stale or self.max_displacement[None] > 0.5 * self.skin:
             self.build()
             self.max_displacement[None] = 0.0
+            self.stale = False
+
+    def invalidate(self):
+        self.stale = True
 
     @ti.func
     def track_displacement(self, i):

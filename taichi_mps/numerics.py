@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from . import operators
 
-SOURCE_TERMS = ("standard", "mixed")
+SOURCE_TERMS = ("standard", "mixed", "divergence")
 SOLVERS = ("cg", "jacobi")
 GRADIENTS = ("min", "difference")
 
@@ -32,12 +32,15 @@ class Numerics:
     re_number_density: float = 2.1   # l0; number density, free surface, PPE source
     re_gradient: float = 3.1         # l0; pressure gradient, Eq. (6); see below
     re_laplacian: float = 3.1        # l0; viscosity and PPE Laplacian, Eq. (1)
+    free_surface: bool = True        # detect a free surface (p = 0 where n* < beta n0); off
+    #                                  for scenes without one (a pipe): a low n there is a gap
     surface_beta: float = 0.97       # free surface where n* < beta n0
-    source_term: str = "standard"    # "standard" Eq. (4) | "mixed" Eq. (3)
+    source_term: str = "standard"    # "standard" Eq. (4) | "mixed" Eq. (3) | "divergence"
     relaxation: float = 0.2          # Eq. (4) source scaled by it (Koshizuka's textbook code)
     compressibility: float = 0.45e-9 # 1/Pa, kappa: adds kappa p / dt^2 to the PPE (water)
     mixed_beta: float = 0.6          # Eq. (3) beta
     mixed_gamma: float = 0.003       # Eq. (3) gamma
+    divergence_gamma: float = 0.0    # density correction of the "divergence" source
     solver: str = "cg"               # "cg" (Jacobi-preconditioned CG) | "jacobi"
     tolerance: float = 1e-4          # PPE relative residual ||b - Ax|| / ||b|| (see BENCHMARKS.md)
     max_iterations: int = 3000       # PPE iteration cap; reaching it unconverged stops the run
@@ -59,6 +62,7 @@ class Numerics:
         "compressibility": (0.0, 1e-3),
         "mixed_beta": (0.0, 1.0),
         "mixed_gamma": (0.0, 1.0),
+        "divergence_gamma": (0.0, 1.0),
         "tolerance": (1e-14, 0.5),
         "max_iterations": (1, 10_000_000),
         "jacobi_relaxation": (0.05, 1.0),
@@ -81,8 +85,9 @@ class Numerics:
         for name, allowed in self.CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"numerics {name} must be one of {allowed}, got {getattr(self, name)!r}")
-        if not isinstance(self.clip_negative_pressure, bool):
-            raise ValueError("numerics clip_negative_pressure must be True or False")
+        for name in ("clip_negative_pressure", "free_surface"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"numerics {name} must be True or False")
         return self
 
     @classmethod

@@ -58,8 +58,9 @@ class FrameWriter:
         from .render import save_png
 
         state = state if state is not None else self.sim.state()
+        shown = np.where(state["kind"] == Kind.MIRROR, Kind.INACTIVE, state["kind"])
         image = self.renderer.render(
-            state["position"], frame_values(state, self.color), state["kind"],
+            state["position"], frame_values(state, self.color), shown,
             time=state["time"], spacing=self.sim.spacing,
         )
         save_png(self.out / f"frame_{self.index:05d}.png", image)

@@ -19,7 +19,7 @@ from PIL import Image, ImageDraw, ImageFont
 from . import runtime
 from .particles import Kind
 
-FLUID, WALL, DUMMY, INACTIVE = (int(k) for k in Kind)
+FLUID, WALL, DUMMY, INACTIVE = (int(k) for k in (Kind.FLUID, Kind.WALL, Kind.DUMMY, Kind.INACTIVE))
 
 BACKGROUND_RGB = (255, 255, 255)
 TEXT_RGB = (0, 0, 0)

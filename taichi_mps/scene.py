@@ -27,6 +27,22 @@ class Tank:
 
 
 @dataclass
+class Pipe:
+    """A straight channel along x between two walls, open at both ends, where the
+    inlet (x = lo) and the outlet (x = hi) hold fixed gauge pressures."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    counts: np.ndarray
+    inlet_pressure: float
+    outlet_pressure: float
+
+
+#: Wall sites past each open end of a pipe (covers the mirror particles and re_max).
+PIPE_EXTENSION = 6
+
+
+@dataclass
 class Block:
     fluid: Fluid
     lo: np.ndarray
@@ -55,6 +71,7 @@ class Scene:
         self.dim = int(dim)
         self.spacing = float(spacing)
         self.tank_geometry: Tank | None = None
+        self.pipe_geometry: Pipe | None = None
         self.blocks: list[Block] = []
         self._gravity = np.zeros(dim)
 
@@ -69,8 +86,8 @@ class Scene:
         """A closed box whose inner faces are ``lo`` and ``hi``; wall particles lie
         outside it. The box is snapped to a whole number of spacings from ``lo``."""
         lo, hi = self._point("tank lo", lo), self._point("tank hi", hi)
-        if self.tank_geometry is not None:
-            raise ValueError("the scene already has a tank")
+        if self.tank_geometry is not None or self.pipe_geometry is not None:
+            raise ValueError("the scene already has a tank or a pipe")
         if np.any(hi - lo < 2 * self.spacing):
             raise ValueError(
                 f"tank hi - lo must be at least 2 spacings ({2 * self.spacing} m) on every axis,"
@@ -86,12 +103,51 @@ class Scene:
         self.tank_geometry = Tank(lo, snapped, counts)
         return self
 
+    def pipe(self, fluid: Fluid, length: float, height: float, inlet_pressure: float,
+             outlet_pressure: float, lo=None, ambient_pressure: float = 101325.0) -> Scene:
+        """A straight 2D channel [lo, lo + (length, height)] full of ``fluid`` at rest,
+        walls below and above, a pressure-fixed inlet at its left end and outlet at its
+        right end (gauge pressures, Pa; ``ambient_pressure`` is the absolute pressure
+        they are measured from, and inlet/outlet must not be below absolute zero)."""
+        if self.dim != 2:
+            raise ValueError(f"pipe needs a 2D scene, got dim = {self.dim}")
+        if not isinstance(fluid, Fluid):
+            raise ValueError(f"pipe fluid must be a taichi_mps.Fluid, got {type(fluid).__name__}")
+        if self.tank_geometry is not None or self.pipe_geometry is not None:
+            raise ValueError("the scene already has a tank or a pipe")
+        l0 = self.spacing
+        for name, v in (("length", length), ("height", height), ("inlet_pressure", inlet_pressure),
+                        ("outlet_pressure", outlet_pressure), ("ambient_pressure", ambient_pressure)):
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+                raise ValueError(f"pipe {name} must be a finite number, got {v!r}")
+        if length < 10 * l0:
+            raise ValueError(f"pipe length must be at least 10 spacings ({10 * l0:g} m), got {length}")
+        rows = height / l0
+        if height < 4 * l0 or abs(rows - round(rows)) > 1e-6:
+            raise ValueError(
+                f"pipe height must be a whole number >= 4 of spacings (l0 = {l0:g} m), got "
+                f"{height} m = {rows:.4g} l0"
+            )
+        for name, v in (("inlet_pressure", inlet_pressure), ("outlet_pressure", outlet_pressure)):
+            if v + ambient_pressure < 0:
+                raise ValueError(
+                    f"pipe {name} = {v} Pa (gauge) is below absolute zero: it must be >= "
+                    f"-ambient_pressure = {-ambient_pressure} Pa"
+                )
+        lo = np.zeros(2) if lo is None else self._point("pipe lo", lo)
+        counts, hi = geometry.lattice_counts(lo, lo + np.array([length, height]), l0)
+        self.pipe_geometry = Pipe(lo, hi, counts, float(inlet_pressure), float(outlet_pressure))
+        self.blocks.append(Block(fluid, lo, hi))
+        return self
+
     def block(self, fluid: Fluid, lo, hi) -> Scene:
         """Fill the box [lo, hi] inside the tank with ``fluid`` (sites whose centres lie
         strictly inside it)."""
         if not isinstance(fluid, Fluid):
             raise ValueError(f"block fluid must be a taichi_mps.Fluid, got {type(fluid).__name__}")
         lo, hi = self._point("block lo", lo), self._point("block hi", hi)
+        if self.pipe_geometry is not None:
+            raise ValueError("a pipe is filled with its fluid already; blocks go into tanks")
         if self.tank_geometry is None:
             raise ValueError("add a tank before adding fluid blocks (scene.tank(lo, hi))")
         t = self.tank_geometry
@@ -135,12 +191,12 @@ class Scene:
         return seen
 
     def layout(self) -> ParticleLayout:
-        """The initial particles: fluid blocks, then the tank's wall and dummy layers."""
-        if self.tank_geometry is None:
-            raise ValueError("the scene has no tank (scene.tank(lo, hi))")
+        """The initial particles: fluid blocks, then the wall and dummy layers."""
+        if self.tank_geometry is None and self.pipe_geometry is None:
+            raise ValueError("the scene has no tank (scene.tank(lo, hi)) or pipe (scene.pipe(...))")
         if not self.blocks:
             raise ValueError("the scene has no fluid (scene.block(fluid, lo, hi))")
-        t, l0 = self.tank_geometry, self.spacing
+        t, l0 = self.tank_geometry or self.pipe_geometry, self.spacing
         fluids = self.fluids
         pos, kind, fid = [], [], []
         for b in self.blocks:
@@ -148,7 +204,10 @@ class Scene:
             pos.append(t.lo + (sites + 0.5) * l0)
             kind.append(np.full(len(sites), Kind.FLUID, np.int8))
             fid.append(np.full(len(sites), fluids.index(b.fluid), np.int8))
-        wall_pos, layer = geometry.tank_walls(t.counts, t.lo, l0)
+        if self.pipe_geometry is not None:
+            wall_pos, layer = geometry.channel_walls(t.counts, t.lo, l0, PIPE_EXTENSION)
+        else:
+            wall_pos, layer = geometry.tank_walls(t.counts, t.lo, l0)
         pos.append(wall_pos)
         kind.append(np.where(layer <= geometry.WALL_LAYERS, Kind.WALL, Kind.DUMMY).astype(np.int8))
         fid.append(np.full(len(wall_pos), -1, np.int8))

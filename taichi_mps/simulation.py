@@ -6,6 +6,7 @@
         collisions of too-close pairs                   effects.collision
     (b) number density, source term and PPE, Eq. (3)-(5) pressure.poisson
     (c) pressure gradient and correction, Eq. (6)-(7)   pressure.gradient
+    boundary upkeep: inflow, outflow, mirrors          effects.inflow_outflow
 
 Only the effects a scene needs are constructed (``sim.effects``); ``sim.kernels``
 counts every kernel launch by name, so a test can show that an absent effect is never
@@ -23,9 +24,9 @@ import numpy as np
 from . import runtime
 from .effects.collision import Collision
 from .effects.gravity import Gravity
+from .effects.inflow_outflow import InflowOutflow
 from .effects.viscosity import Viscosity
 from .explicit import ExplicitStage
-from .geometry import DUMMY_LAYERS, WALL_LAYERS
 from .neighbors import NeighborList, NeighborOverflow
 from .numerics import LatticeConstants, Numerics, check_time_step
 from .particles import Kind, ParticleSet
@@ -66,13 +67,17 @@ class Simulation:
         rho = np.array([f.density for f in fluids])[np.maximum(fid, 0)]
         nu = np.array([f.kinematic_viscosity for f in fluids])[np.maximum(fid, 0)]
         nu[fid < 0] = 0.0
-        self.particles = ParticleSet(self.dim, len(layout.position))
+        n = len(layout.position)
+        open_ends = InflowOutflow.wanted(scene)
+        # Headroom for inflow and mirror particles; closed scenes need none.
+        capacity = n + max(256, n // 4) if open_ends else n
+        self.particles = ParticleSet(self.dim, capacity)
         self.particles.load(layout.position, layout.kind, layout.fluid, rho, nu)
         self.fluid_count = int(np.sum(layout.kind == Kind.FLUID))
 
-        tank = scene.tank_geometry
-        layers = (WALL_LAYERS + DUMMY_LAYERS) * self.spacing
-        self.bounds = (tank.lo - layers, tank.hi + layers)
+        # Particles beyond these bounds have left the domain through a wall.
+        self.bounds = (layout.position.min(axis=0) - 0.5 * self.spacing,
+                       layout.position.max(axis=0) + 0.5 * self.spacing)
         cutoff = self.numerics.re_max * self.spacing
         skin = self.numerics.neighbor_skin * self.spacing
         self.neighbors = NeighborList(
@@ -94,9 +99,18 @@ class Simulation:
         self.gradient = PressureGradient(
             self.particles, self.neighbors, self.lattice, self.numerics, self.bounds
         )
+        self.boundaries = None
+        if open_ends:
+            self.boundaries = InflowOutflow(
+                self.particles, self.neighbors, self.lattice, scene.pipe_geometry
+            )
+            self.boundaries.initial_pressure()
+            self._launch(self.boundaries.name, self.boundaries.run)  # the first mirrors
+            self.neighbors.invalidate()
         self.effects = [e.name for e in explicit_effects] + ["pressure"]
-        if self.collision is not None:
-            self.effects.append(self.collision.name)
+        for stage in (self.collision, self.boundaries):
+            if stage is not None:
+                self.effects.append(stage.name)
         self.last: dict = {}
 
     # -- the algorithm -------------------------------------------------------------------
@@ -114,6 +128,9 @@ class Simulation:
             self._launch(self.poisson.name, self.poisson.assemble, dt)  # (b) n*, S, A
             iterations, residual = self._launch(self.poisson.solver.name, self.poisson.solve)
             self._launch(self.gradient.name, self.gradient.correct, dt)  # (c) u', r
+            if self.boundaries is not None:                   # inflow, outflow, mirrors
+                self._launch(self.boundaries.name, self.boundaries.run)
+                self.neighbors.invalidate()
         except NeighborOverflow as e:
             self._fail(str(e))
         self.time += dt
@@ -146,6 +163,11 @@ class Simulation:
             "courant": courant, "ppe_iterations": iterations, "ppe_residual": residual,
             "fluid_particles": int(fluid), "particles": int(self.particles.count[None]),
         }
+        if self.particles.overflow[None] > 0:
+            self._fail(
+                f"particle capacity {self.particles.capacity} exhausted "
+                f"({self.particles.overflow[None]} particles could not be created)"
+            )
         if bad > 0:
             self._fail(f"{int(bad)} particle(s) have a non-finite velocity (NaN/inf)")
         if escaped > 0:

@@ -144,3 +144,93 @@ def dam_break(resolutions=(20, 40), until=1.0, out="renders/dam_break_front", **
     fig.savefig(out / "front.png", dpi=90)
     plt.close(fig)
     return runs
+
+
+def poiseuille_series(y, t, G, h, mu, rho, terms=200):
+    """Start-up of plane Poiseuille flow from rest (REFERENCES.md):
+    u = u_s(y) - sum_{n odd} 4 G h^2 / (mu pi^3 n^3) sin(n pi y / h) exp(-n^2 pi^2 nu t / h^2)."""
+    nu = mu / rho
+    u = G / (2 * mu) * y * (h - y)
+    for n in range(1, 2 * terms, 2):
+        u -= (4 * G * h**2 / (mu * np.pi**3 * n**3) * np.sin(n * np.pi * y / h)
+              * np.exp(-(n**2) * np.pi**2 * nu * t / h**2))
+    return u
+
+
+def _row_profile(state, x_probe, spacing, rows, y0):
+    fluid = state["kind"] == Kind.FLUID
+    x, u = state["position"][fluid], state["velocity"][fluid, 0]
+    near = np.abs(x[:, 0] - x_probe) < 2 * spacing
+    r = np.clip(np.floor((x[near, 1] - y0) / spacing).astype(int), 0, rows - 1)
+    total = np.bincount(r, weights=u[near], minlength=rows)
+    count = np.bincount(r, minlength=rows)
+    return total / np.maximum(count, 1)
+
+
+def poiseuille(until=15.0, window=(14.8, 15.0), x_probe=1.0, snapshots=(0.2, 0.5, 1.0, 2.0),
+               out=None, **settings) -> dict:
+    """The paper's pipe case: profile u(y) at x_probe averaged over the window against the
+    analytic steady profile, the start-up transient against the series solution, the
+    particle-count drift and the wall time."""
+    import time as _time
+
+    module, sim = _simulation("poiseuille.py", settings)
+    pipe = sim.scene.pipe_geometry
+    fluid = sim.scene.fluids[0]
+    l0, h = sim.spacing, float(pipe.hi[1] - pipe.lo[1])
+    length = float(pipe.hi[0] - pipe.lo[0])
+    mu, rho = fluid.dynamic_viscosity, fluid.density
+    G = (pipe.inlet_pressure - pipe.outlet_pressure) / length
+    rows = int(pipe.counts[1])
+    y = (np.arange(rows) + 0.5) * l0
+    u_max = G * h**2 / (8 * mu)
+    count0 = int(np.sum(sim.state()["kind"] == Kind.FLUID))
+    wall0 = _time.perf_counter()
+    startup, samples = {}, []
+    pending = sorted(t for t in snapshots if t < window[0])
+    sample_every = max(1, int(round(0.01 / sim.dt)))
+    while sim.time < until - 1e-9:
+        sim.step()
+        if pending and sim.time >= pending[0] - 1e-9:
+            startup[pending.pop(0)] = _row_profile(sim.state(), x_probe, l0, rows, pipe.lo[1])
+        if sim.time >= window[0] - 1e-9 and sim.step_count % sample_every == 0:
+            samples.append(_row_profile(sim.state(), x_probe, l0, rows, pipe.lo[1]))
+    wall = _time.perf_counter() - wall0
+    u = np.mean(samples, axis=0)
+    exact = G / (2 * mu) * y * (h - y)
+    err = (u - exact) / u_max
+    count1 = int(np.sum(sim.state()["kind"] == Kind.FLUID))
+    result = {
+        "spacing": l0, "dt": sim.dt, "source_term": sim.numerics.source_term,
+        "u_max_exact": u_max, "u_center": float(u[rows // 2 - 1: rows // 2 + 1].mean()),
+        "l2_error": float(np.sqrt(np.mean(err**2))),
+        "max_error": float(np.abs(err).max()), "max_error_at_y": float(y[np.argmax(np.abs(err))]),
+        "near_wall_errors": [float(e) for e in (err[0], err[1], err[-2], err[-1])],
+        "flow_rate_error": float(np.sum(u) / np.sum(exact) - 1.0),
+        "particle_drift": (count1 - count0) / count0,
+        "wall_seconds": wall, "samples": len(samples),
+        "startup_errors": {str(t): float(np.sqrt(np.mean(
+            ((p - poiseuille_series(y, t, G, h, mu, rho)) / u_max) ** 2)))
+            for t, p in startup.items()},
+    }
+    if out is not None:
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        plt = _plt()
+        fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+        yy = np.linspace(0, h, 100)
+        ax[0].plot(G / (2 * mu) * yy * (h - yy), yy, "k-", label="analytic")
+        ax[0].plot(u, y, "o", label=f"MPS, t = {window[0]}-{window[1]} s")
+        ax[0].set(xlabel="u [m/s]", ylabel="y [m]",
+                  title=f"x = {x_probe} m: L2 {result['l2_error']:.2%} of u_max")
+        ax[0].legend()
+        for t, p in startup.items():
+            line, = ax[1].plot(poiseuille_series(yy, t, G, h, mu, rho), yy, "-")
+            ax[1].plot(p, y, "o", color=line.get_color(), label=f"t = {t} s")
+        ax[1].set(xlabel="u [m/s]", ylabel="y [m]", title="start-up: series (lines), MPS (dots)")
+        ax[1].legend()
+        fig.tight_layout()
+        fig.savefig(out / "profile.png", dpi=90)
+        plt.close(fig)
+        (out / "poiseuille.json").write_text(json.dumps(result, indent=1))
+    return result

@@ -2,13 +2,21 @@
 
     lap(u)_i = 2d / (lambda n0) sum_j (u_j - u_i) w(r_ij),   re = re_laplacian.
 
-Wall and dummy particles carry u = 0, which makes the walls no-slip.
+No-slip walls. Giving the wall particles u = 0 puts the no-slip plane inside the wall
+(the fluid beside it moves too fast: the paper's Fig. 3 shows exactly that). Instead
+each wall particle carries a ghost velocity, minus the fluid velocity interpolated at
+its position (Adami, Hu & Adams 2012: u_w = 2 u_wall - sum_f u_f w / sum_f w), which
+extends the velocity antisymmetrically across the wall surface, so u = 0 falls on the
+surface. Dummy particles (only in a 4-layer wall, 2.5 l0 and more behind the surface)
+keep u = 0. The ghost velocities are computed in a first pass of the explicit kernel
+(:meth:`prepare`).
 """
 
 import taichi as ti
 
 from ..operators import weight
 from ..particles import Kind
+from ..runtime import REAL
 
 
 @ti.data_oriented
@@ -19,18 +27,44 @@ class Viscosity:
         self.p, self.nb = particles, neighbors
         self.re = lattice.re_lap
         self.coefficient = 2.0 * particles.dim / (lattice.lam * lattice.n0_lap)
+        self.ghost = ti.Vector.field(particles.dim, REAL, particles.capacity)
 
     @staticmethod
     def wanted(scene) -> bool:
         return any(f.kinematic_viscosity > 0.0 for f in scene.fluids)
 
     @ti.func
+    def _fluid_average(self, i, j, rij, r, acc: ti.template()):
+        if self.p.kind[j] == Kind.FLUID:
+            w = weight(r, self.re)
+            for a in ti.static(range(self.p.dim)):
+                acc[a] += w * self.p.velocity[j][a]
+            acc[self.p.dim] += w
+
+    @ti.func
+    def prepare(self, i):
+        """Ghost velocity of wall particle i (once per step, before the fluid loop)."""
+        if self.p.kind[i] == Kind.WALL:
+            acc = ti.Vector.zero(REAL, self.p.dim + 1)
+            self.nb.for_each(i, self.re, self._fluid_average, acc)
+            g = ti.Vector.zero(REAL, self.p.dim)
+            if acc[self.p.dim] > 0.0:
+                for a in ti.static(range(self.p.dim)):
+                    g[a] = -acc[a] / acc[self.p.dim]
+            self.ghost[i] = g
+
+    @ti.func
     def _pair(self, i, j, rij, r, acc: ti.template()):
-        if self.p.kind[j] != Kind.INACTIVE:
+        kind = self.p.kind[j]
+        if kind == Kind.FLUID or kind == Kind.MIRROR:
             acc += (self.p.velocity[j] - self.p.velocity[i]) * weight(r, self.re)
+        elif kind == Kind.WALL:
+            acc += (self.ghost[j] - self.p.velocity[i]) * weight(r, self.re)
+        elif kind == Kind.DUMMY:
+            acc -= self.p.velocity[i] * weight(r, self.re)
 
     @ti.func
     def acceleration(self, i):
-        acc = ti.Vector.zero(self.p.position.dtype, self.p.dim)
+        acc = ti.Vector.zero(REAL, self.p.dim)
         self.nb.for_each(i, self.re, self._pair, acc)
         return self.p.viscosity[i] * self.coefficient * acc

@@ -14,7 +14,7 @@ the run's health numbers, so they cost no extra launch.
 import taichi as ti
 
 from ..operators import weight
-from ..particles import Kind
+from ..particles import Kind, carries_pressure
 from ..runtime import REAL, serial_light_loops
 
 
@@ -36,12 +36,12 @@ class PressureGradient:
 
     @ti.func
     def _min_pair(self, i, j, rij, r, acc: ti.template()):
-        if self.p.kind[j] == Kind.FLUID or self.p.kind[j] == Kind.WALL:
+        if carries_pressure(self.p.kind[j]):
             acc = ti.min(acc, self.p.pressure[j])
 
     @ti.func
     def _gradient_pair(self, i, j, rij, r, acc: ti.template()):
-        if self.p.kind[j] == Kind.FLUID or self.p.kind[j] == Kind.WALL:
+        if carries_pressure(self.p.kind[j]):
             acc += (self.p.pressure[j] - self.p_hat[i]) * weight(r, self.re) / (r * r) * rij
 
     @ti.kernel

@@ -1,23 +1,26 @@
 """The pressure Poisson equation, assembled as a sparse system A p = b.
 
 With the MPS Laplacian lap(p)_i = c sum_j (p_j - p_i) w_ij, c = 2d/(lambda n0_lap),
-the PPE  -(1/rho_i) lap(p)_i + kappa p_i / dt^2 = S_i  (kappa: compressibility, which
-also keeps A definite when no free surface anchors the pressure) becomes, per row i
-(fluid or wall, not free surface),
+the PPE  -(1/rho_i) lap(p)_i + kappa (p_i - p_i^k) / dt^2 = S_i  (kappa: compressibility,
+acting on the change of pressure over the step, so a steady pressure field, such as the
+1000 Pa of a pipe, is not pulled towards 0; it also keeps A definite when no free surface
+anchors the pressure) becomes, per row i (fluid or wall, not free surface),
 
-    (sum_j w_ij + rho_i kappa / (c dt^2)) p_i - sum_j w_ij p_j = rho_i S_i / c,
+    (sum_j w_ij + k_i) p_i - sum_j w_ij p_j = rho_i S_i / c + k_i p_i^k,
+    k_i = rho_i kappa / (c dt^2),
 
 summed over fluid and wall neighbours within re_laplacian (dummies carry no
 pressure). Free-surface particles (n*_i < beta n0) are Dirichlet rows with the
 imposed pressure (0); their columns move to the right-hand side, so A stays
-symmetric positive definite and CG applies. The rows are stored once per step
+symmetric positive definite and CG applies. Wall particles with no fluid (or mirror)
+neighbour are left out of the system (EXCLUDED). The rows are stored once per step
 (column index and w_ij) so each solver iteration is a plain sparse product.
 """
 
 import taichi as ti
 
 from ..operators import weight
-from ..particles import Kind
+from ..particles import EXCLUDED, Kind
 from ..runtime import REAL
 from .solvers import SOLVERS
 from .source import SOURCES
@@ -43,7 +46,8 @@ class PressurePoisson:
 
     @ti.func
     def _pair(self, i, j, rij, r, acc: ti.template()):
-        # acc = [n*, n^k, diag, row length]
+        # acc = [n*, n^k, diag, row length, sum_j (u_j - u_i).r_ij w / r^2,
+        #        fluid or mirror neighbours within re_lap]
         kind_j = self.p.kind[j]
         if kind_j != Kind.INACTIVE:
             acc[0] += weight(r, self.lat.re_n)
@@ -51,6 +55,10 @@ class PressurePoisson:
                 r_start = (rij - self.dt[None] * (self.p.velocity[j] - self.p.velocity[i])).norm()
                 if r_start > 0.0:
                     acc[1] += weight(r_start, self.lat.re_n)
+            if ti.static(self.source.needs_divergence):
+                if kind_j != Kind.DUMMY and r < self.lat.re_grad:
+                    du = self.p.velocity[j] - self.p.velocity[i]
+                    acc[4] += du.dot(rij) * weight(r, self.lat.re_grad) / (r * r)
             if kind_j != Kind.DUMMY and r < self.lat.re_lap:
                 w = weight(r, self.lat.re_lap)
                 k = ti.cast(acc[3], ti.i32)
@@ -58,29 +66,38 @@ class PressurePoisson:
                 self.w[i, k] = w
                 acc[2] += w
                 acc[3] += 1.0
+                if kind_j == Kind.FLUID or kind_j == Kind.MIRROR:
+                    acc[5] += 1.0
 
     @ti.kernel
     def _assemble(self):
         p = self.p
         dt = self.dt[None]
-        radius = ti.max(self.lat.re_n, self.lat.re_lap)
+        radius = ti.max(self.lat.re_n, self.lat.re_lap, self.lat.re_grad)
         if ti.static(self.source.needs_start_density):
             radius = self.nb.list_radius
         for i in range(p.count[None]):
             kind = p.kind[i]
             self.unknown[i] = 0
             if kind == Kind.FLUID or kind == Kind.WALL:
-                acc = ti.Vector.zero(REAL, 4)
+                acc = ti.Vector.zero(REAL, 6)
                 self.nb.for_each(i, radius, self._pair, acc)
                 n_star = acc[0]
                 p.number_density[i] = n_star
                 self.row_length[i] = ti.cast(acc[3], ti.i32)
-                self.diag[i] = acc[2] + p.density[i] * self.num.compressibility * self.scale / (dt * dt)
-                s = self.source.value(i, n_star, acc[1], dt)
-                self.rhs[i] = p.density[i] * s * self.scale
-                surface = n_star < self.num.surface_beta * self.lat.n0
+                # kappa (p^{k+1} - p^k) / dt^2: compressibility acts on the change of p
+                compress = p.density[i] * self.num.compressibility * self.scale / (dt * dt)
+                self.diag[i] = acc[2] + compress
+                s = self.source.value(i, n_star, acc[1], acc[4], dt)
+                self.rhs[i] = p.density[i] * s * self.scale + compress * p.pressure[i]
+                surface = False
+                if ti.static(self.num.free_surface):
+                    surface = n_star < self.num.surface_beta * self.lat.n0
                 p.free_surface[i] = ti.cast(surface, ti.i8)
-                if surface:
+                if kind == Kind.WALL and acc[5] == 0.0:
+                    p.free_surface[i] = EXCLUDED
+                    p.pressure[i] = 0.0
+                elif surface:
                     p.pressure[i] = 0.0
                 elif acc[2] > 0.0:
                     self.unknown[i] = 1

@@ -10,6 +10,7 @@ report the iterations used and the final relative residual.
 
 import taichi as ti
 
+from ..particles import EXCLUDED
 from ..runtime import REAL
 
 
@@ -38,8 +39,9 @@ class _Solver:
     @ti.func
     def prepare(self, x: ti.template()):
         """Move the imposed-pressure columns to the right-hand side,
-        b_i = rhs_i + sum_j w_ij p_j, and compact each row to its unknown columns so
-        the iterations need no test. Returns ||b||^2."""
+        b_i = rhs_i + sum_j w_ij p_j, drop the excluded ones (and their w from the
+        diagonal), and compact each row to its unknown columns so the iterations need
+        no test. Returns ||b||^2."""
         bb = 0.0
         for i in range(self.sys.p.count[None]):
             self.b[i] = 0.0
@@ -52,6 +54,8 @@ class _Solver:
                         self.sys.col[i, m] = j
                         self.sys.w[i, m] = self.sys.w[i, k]
                         m += 1
+                    elif self.sys.p.free_surface[j] == EXCLUDED:
+                        self.sys.diag[i] -= self.sys.w[i, k]
                     else:
                         s += self.sys.w[i, k] * x[j]
                 self.sys.row_length[i] = m

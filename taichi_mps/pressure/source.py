@@ -43,13 +43,14 @@ from ..runtime import REAL
 class StandardSource:
     name = "standard"
     needs_start_density = False
+    needs_divergence = False
 
     def __init__(self, particles, lattice, numerics):
         self.n0 = lattice.n0
         self.relaxation = numerics.relaxation
 
     @ti.func
-    def value(self, i, n_star, n_start, dt):
+    def value(self, i, n_star, n_start, div_sum, dt):
         return self.relaxation * (n_star - self.n0) / (self.n0 * dt * dt)
 
 
@@ -57,6 +58,7 @@ class StandardSource:
 class MixedSource:
     name = "mixed"
     needs_start_density = True
+    needs_divergence = False
 
     def __init__(self, particles, lattice, numerics):
         self.n0 = lattice.n0
@@ -66,7 +68,7 @@ class MixedSource:
         self.previous.fill(-1.0)
 
     @ti.func
-    def value(self, i, n_star, n_start, dt):
+    def value(self, i, n_star, n_start, div_sum, dt):
         n_prev = self.previous[i]
         if n_prev < 0.0:
             n_prev = n_start
@@ -80,4 +82,31 @@ class MixedSource:
         return s / ((2.0 - b) * self.n0 * dt * dt)
 
 
-SOURCES = {c.name: c for c in (StandardSource, MixedSource)}
+@ti.data_oriented
+class DivergenceSource:
+    """Velocity divergence plus a weak density correction (Tanaka & Masunaga 2010):
+
+        S_i = -div(u*)_i / dt + gamma_d (n*_i - n0) / (n0 dt^2),
+        div(u)_i = d/n0 sum_j (u_j - u_i).r_ij w(r_ij) / r_ij^2   (re_gradient),
+
+    gamma_d = numerics.divergence_gamma. For confined flows far from a free surface (a
+    pipe): any term in (n* - n0)/dt^2 acts through a Poisson problem as long as the
+    domain, so the few-1e-4 mean density shift of a sheared particle lattice becomes
+    tens of kPa there; the divergence form does not see it."""
+
+    name = "divergence"
+    needs_start_density = False
+    needs_divergence = True
+
+    def __init__(self, particles, lattice, numerics):
+        self.n0 = lattice.n0
+        self.gamma = numerics.divergence_gamma
+        self.div_coefficient = particles.dim / lattice.n0_grad
+
+    @ti.func
+    def value(self, i, n_star, n_start, div_sum, dt):
+        div = self.div_coefficient * div_sum
+        return -div / dt + self.gamma * (n_star - self.n0) / (self.n0 * dt * dt)
+
+
+SOURCES = {c.name: c for c in (StandardSource, MixedSource, DivergenceSource)}

@@ -1,0 +1,87 @@
+"""Pipe flow with pressure-fixed inlet and outlet (issue 3), on a short coarse channel:
+L = 0.6 m, h = 0.2 m, l0 = 0.02 m, nu = 1e-2 m^2/s, G = 500 Pa/m as in the paper's case."""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+import taichi_mps as mps
+from taichi_mps.particles import Kind
+from taichi_mps.validation import poiseuille_series
+
+L, H, L0, NU, RHO, G = 0.6, 0.2, 0.02, 1e-2, 1000.0, 500.0
+
+
+def pipe_sim(inlet=G * L, outlet=0.0, **numerics):
+    fluid = mps.Fluid("liquid", density=RHO, kinematic_viscosity=NU)
+    scene = mps.Scene(dim=2, spacing=L0)
+    scene.pipe(fluid, length=L, height=H, inlet_pressure=inlet, outlet_pressure=outlet)
+    settings = {"clip_negative_pressure": False, "source_term": "divergence",
+                "free_surface": False, **numerics}
+    return mps.Simulation(scene, dt=2e-4, **settings)
+
+
+@pytest.fixture(scope="module")
+def run_to_one_second():
+    sim = pipe_sim()
+    fluid0 = int(np.sum(sim.state()["kind"] == Kind.FLUID))
+    closest = np.inf
+    while sim.time < 1.0 - 1e-9:
+        sim.step()
+        created = int(sim.boundaries.counts[0])
+        if created:
+            s = sim.state()
+            active = (s["kind"] != Kind.INACTIVE) & (s["kind"] != Kind.MIRROR)
+            tree = cKDTree(s["position"][active])
+            ids = sim.boundaries.created.to_numpy()[:created]
+            d, _ = tree.query(s["position"][ids], k=2)
+            closest = min(closest, d[:, 1].min())
+    return sim, fluid0, closest
+
+
+def test_inflow_and_outflow_keep_the_particle_count(run_to_one_second):
+    sim, fluid0, _ = run_to_one_second
+    created, removed = sim.boundaries.totals
+    assert removed > 0 and created > 0
+    fluid = int(np.sum(sim.state()["kind"] == Kind.FLUID))
+    assert abs(fluid - fluid0) <= 0.03 * fluid0, (fluid, fluid0, created, removed)
+
+
+def test_new_particles_keep_their_distance(run_to_one_second):
+    _, _, closest = run_to_one_second
+    assert closest >= 0.5 * L0
+
+
+def test_start_up_follows_the_series_solution(run_to_one_second):
+    sim, _, _ = run_to_one_second
+    s = sim.state()
+    fluid = s["kind"] == Kind.FLUID
+    mid = fluid & (np.abs(s["position"][:, 0] - L / 2) < 2 * L0)
+    rows = np.clip(np.floor(s["position"][mid, 1] / L0).astype(int), 0, 9)
+    u = np.bincount(rows, weights=s["velocity"][mid, 0], minlength=10) / np.bincount(rows, minlength=10)
+    y = (np.arange(10) + 0.5) * L0
+    exact = poiseuille_series(y, sim.time, G, H, RHO * NU, RHO)
+    u_max = G * H**2 / (8 * RHO * NU)
+    assert np.sqrt(np.mean((u - exact) ** 2)) / u_max < 0.05, (u, exact)
+
+
+def test_equal_pressures_leave_the_fluid_at_rest():
+    sim = pipe_sim(inlet=200.0, outlet=200.0)
+    for _ in range(200):
+        last = sim.step()
+    assert last["max_speed"] < 1e-6
+    assert sim.boundaries.totals == [0, 0]
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"length": 0.1}, "length"),
+    ({"height": 0.19}, "height"),
+    ({"height": 0.205}, "height"),
+    ({"inlet_pressure": -2e5}, "inlet_pressure"),
+    ({"outlet_pressure": float("nan")}, "outlet_pressure"),
+])
+def test_bad_pipe_input_names_the_parameter(kwargs, match):
+    scene = mps.Scene(dim=2, spacing=L0)
+    args = {"length": L, "height": H, "inlet_pressure": 300.0, "outlet_pressure": 0.0, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        scene.pipe(mps.Fluid("liquid", density=RHO, kinematic_viscosity=NU), **args)
