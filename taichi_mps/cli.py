@@ -124,6 +124,11 @@ def cmd_validate(args) -> int:
             result = validation.hydrostatic(spacing=spacing, until=args.until or 1.0, out=out,
                                             **settings)
             print(json.dumps(result))
+    elif args.case == "poiseuille":
+        until = args.until or 15.0
+        result = validation.poiseuille(until=until, window=(until - 0.2, until), out=out,
+                                       **settings)
+        print(json.dumps(result))
     else:
         runs = validation.dam_break(resolutions=args.resolutions or (20, 40),
                                     until=args.until or 1.0, out=out, **settings)
@@ -161,7 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.set_defaults(func=cmd_bench)
 
     validate = sub.add_parser("validate", help="run a validation case: numbers + plot")
-    validate.add_argument("case", choices=["hydrostatic", "dam_break"])
+    validate.add_argument("case", choices=["hydrostatic", "dam_break", "poiseuille"])
     validate.add_argument("--until", type=float)
     validate.add_argument("--spacings", type=float, nargs="+", help="hydrostatic: l0 values")
     validate.add_argument("--resolutions", type=int, nargs="+", help="dam break: a / l0 values")
