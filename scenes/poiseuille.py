@@ -7,16 +7,17 @@ solution u(y) = G/(2 mu) y (h - y) with G = dP/L: u_max = 0.25 m/s."""
 import taichi_mps as mps
 
 PARAMETERS = {"length": 2.0, "height": 0.2, "spacing": 0.02, "dt": 2.0e-4,
-              "inlet_pressure": 1000.0, "outlet_pressure": 0.0, "viscosity": 1.0e-2}
+              "inlet_pressure": 1000.0, "outlet_pressure": 0.0, "viscosity": 1.0e-2,
+              "wall_layers": 4}
 RUN = {"until": 15.0, "every": 0.1, "color": "speed", "color_range": (0.0, 0.3)}
 
 
 def build(length=2.0, height=0.2, spacing=0.02, dt=2.0e-4, inlet_pressure=1000.0,
-          outlet_pressure=0.0, viscosity=1.0e-2):
+          outlet_pressure=0.0, viscosity=1.0e-2, wall_layers=4):
     fluid = mps.Fluid("liquid", density=1000.0, kinematic_viscosity=viscosity)
     scene = mps.Scene(dim=2, spacing=spacing)
     scene.pipe(fluid, length=length, height=height, inlet_pressure=inlet_pressure,
-               outlet_pressure=outlet_pressure)
+               outlet_pressure=outlet_pressure, wall_layers=wall_layers)
     # No free surface: p < 0 must not be clipped (it would distort a flow driven towards a
     # 0 Pa outlet). The divergence source: a number-density source acts through a Poisson
     # problem as long as the pipe, and the small mean density shift of the sheared

@@ -16,6 +16,15 @@ import numpy as np
 #: complete the number density of the wall layers (the paper's 4-layer baseline).
 WALL_LAYERS = 2
 DUMMY_LAYERS = 2
+#: Lattice depth of the conventional wall; the single-layer model (effects/walls.py)
+#: replaces layers 2..FULL_DEPTH by virtual sites.
+FULL_DEPTH = WALL_LAYERS + DUMMY_LAYERS
+WALL_MODELS = (1, 4)   # wall_layers: 1 (single layer + virtual sites) or 4 (2 + 2 dummy)
+
+
+def layer_kinds(wall_layers: int) -> tuple[int, int]:
+    """(pressure layers, dummy layers) of a wall model."""
+    return (1, 0) if wall_layers == 1 else (WALL_LAYERS, DUMMY_LAYERS)
 
 
 def lattice_counts(lo, hi, spacing: float) -> tuple[np.ndarray, np.ndarray]:

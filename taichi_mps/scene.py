@@ -24,6 +24,7 @@ class Tank:
     lo: np.ndarray
     hi: np.ndarray           # snapped to a whole number of spacings
     counts: np.ndarray       # interior lattice sites per axis
+    wall_layers: int = 4
 
 
 @dataclass
@@ -36,6 +37,7 @@ class Pipe:
     counts: np.ndarray
     inlet_pressure: float
     outlet_pressure: float
+    wall_layers: int = 4
 
 
 #: Wall sites past each open end of a pipe (covers the mirror particles and re_max).
@@ -82,9 +84,20 @@ class Scene:
             raise ValueError(f"{name} must be {self.dim} finite numbers, got {value!r}")
         return v
 
-    def tank(self, lo, hi) -> Scene:
+    @staticmethod
+    def _wall_layers(value) -> int:
+        if value not in geometry.WALL_MODELS or isinstance(value, bool):
+            raise ValueError(
+                f"wall_layers must be one of {geometry.WALL_MODELS} (1: single layer, "
+                f"4: 2 wall + 2 dummy layers), got {value!r}"
+            )
+        return int(value)
+
+    def tank(self, lo, hi, wall_layers: int = 4) -> Scene:
         """A closed box whose inner faces are ``lo`` and ``hi``; wall particles lie
-        outside it. The box is snapped to a whole number of spacings from ``lo``."""
+        outside it (``wall_layers``: 4 = 2 wall + 2 dummy layers, 1 = single layer). The
+        box is snapped to a whole number of spacings from ``lo``."""
+        wall_layers = self._wall_layers(wall_layers)
         lo, hi = self._point("tank lo", lo), self._point("tank hi", hi)
         if self.tank_geometry is not None or self.pipe_geometry is not None:
             raise ValueError("the scene already has a tank or a pipe")
@@ -100,17 +113,19 @@ class Scene:
                 f"using {tuple(np.round(snapped, 12))}",
                 stacklevel=2,
             )
-        self.tank_geometry = Tank(lo, snapped, counts)
+        self.tank_geometry = Tank(lo, snapped, counts, wall_layers)
         return self
 
     def pipe(self, fluid: Fluid, length: float, height: float, inlet_pressure: float,
-             outlet_pressure: float, lo=None, ambient_pressure: float = 101325.0) -> Scene:
+             outlet_pressure: float, lo=None, ambient_pressure: float = 101325.0,
+             wall_layers: int = 4) -> Scene:
         """A straight 2D channel [lo, lo + (length, height)] full of ``fluid`` at rest,
         walls below and above, a pressure-fixed inlet at its left end and outlet at its
         right end (gauge pressures, Pa; ``ambient_pressure`` is the absolute pressure
         they are measured from, and inlet/outlet must not be below absolute zero)."""
         if self.dim != 2:
             raise ValueError(f"pipe needs a 2D scene, got dim = {self.dim}")
+        wall_layers = self._wall_layers(wall_layers)
         if not isinstance(fluid, Fluid):
             raise ValueError(f"pipe fluid must be a taichi_mps.Fluid, got {type(fluid).__name__}")
         if self.tank_geometry is not None or self.pipe_geometry is not None:
@@ -136,7 +151,8 @@ class Scene:
                 )
         lo = np.zeros(2) if lo is None else self._point("pipe lo", lo)
         counts, hi = geometry.lattice_counts(lo, lo + np.array([length, height]), l0)
-        self.pipe_geometry = Pipe(lo, hi, counts, float(inlet_pressure), float(outlet_pressure))
+        self.pipe_geometry = Pipe(lo, hi, counts, float(inlet_pressure), float(outlet_pressure),
+                                  wall_layers)
         self.blocks.append(Block(fluid, lo, hi))
         return self
 
@@ -204,11 +220,13 @@ class Scene:
             pos.append(t.lo + (sites + 0.5) * l0)
             kind.append(np.full(len(sites), Kind.FLUID, np.int8))
             fid.append(np.full(len(sites), fluids.index(b.fluid), np.int8))
+        walls, dummies = geometry.layer_kinds(t.wall_layers)
         if self.pipe_geometry is not None:
-            wall_pos, layer = geometry.channel_walls(t.counts, t.lo, l0, PIPE_EXTENSION)
+            wall_pos, layer = geometry.channel_walls(t.counts, t.lo, l0, PIPE_EXTENSION,
+                                                     walls, dummies)
         else:
-            wall_pos, layer = geometry.tank_walls(t.counts, t.lo, l0)
+            wall_pos, layer = geometry.tank_walls(t.counts, t.lo, l0, walls, dummies)
         pos.append(wall_pos)
-        kind.append(np.where(layer <= geometry.WALL_LAYERS, Kind.WALL, Kind.DUMMY).astype(np.int8))
+        kind.append(np.where(layer <= walls, Kind.WALL, Kind.DUMMY).astype(np.int8))
         fid.append(np.full(len(wall_pos), -1, np.int8))
         return ParticleLayout(np.concatenate(pos), np.concatenate(kind), np.concatenate(fid))

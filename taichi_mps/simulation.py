@@ -26,13 +26,14 @@ from .effects.collision import Collision
 from .effects.gravity import Gravity
 from .effects.inflow_outflow import InflowOutflow
 from .effects.viscosity import Viscosity
+from .effects.walls import VirtualWall
 from .explicit import ExplicitStage
 from .neighbors import NeighborList, NeighborOverflow
 from .numerics import LatticeConstants, Numerics, check_time_step
 from .particles import Kind, ParticleSet
 from .pressure.gradient import PressureGradient
 from .pressure.poisson import PressurePoisson
-from .scene import Scene
+from .scene import PIPE_EXTENSION, Scene
 
 
 class SimulationError(RuntimeError):
@@ -86,18 +87,24 @@ class Simulation:
         )
 
         # The pipeline: only what the scene calls for.
+        walls = None
+        if VirtualWall.wanted(scene):
+            container = scene.tank_geometry or scene.pipe_geometry
+            walls = VirtualWall(self.dim, self.spacing, container, scene.pipe_geometry is not None,
+                                PIPE_EXTENSION, self.numerics.re_max * self.spacing)
         explicit_effects = []
         if Gravity.wanted(scene):
             explicit_effects.append(Gravity(scene.gravity))
         if Viscosity.wanted(scene):
-            explicit_effects.append(Viscosity(self.particles, self.neighbors, self.lattice))
+            explicit_effects.append(Viscosity(self.particles, self.neighbors, self.lattice, walls))
         self.explicit = ExplicitStage(self.particles, self.neighbors, explicit_effects)
         self.collision = None
         if Collision.wanted(self.numerics):
             self.collision = Collision(self.particles, self.neighbors, self.numerics, self.spacing)
-        self.poisson = PressurePoisson(self.particles, self.neighbors, self.lattice, self.numerics)
+        self.poisson = PressurePoisson(self.particles, self.neighbors, self.lattice, self.numerics,
+                                       walls)
         self.gradient = PressureGradient(
-            self.particles, self.neighbors, self.lattice, self.numerics, self.bounds
+            self.particles, self.neighbors, self.lattice, self.numerics, self.bounds, walls
         )
         self.boundaries = None
         if open_ends:
@@ -108,6 +115,8 @@ class Simulation:
             self._launch(self.boundaries.name, self.boundaries.run)  # the first mirrors
             self.neighbors.invalidate()
         self.effects = [e.name for e in explicit_effects] + ["pressure"]
+        if walls is not None:
+            self.effects.append(walls.name)
         for stage in (self.collision, self.boundaries):
             if stage is not None:
                 self.effects.append(stage.name)

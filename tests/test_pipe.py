@@ -12,10 +12,11 @@ from taichi_mps.validation import poiseuille_series
 L, H, L0, NU, RHO, G = 0.6, 0.2, 0.02, 1e-2, 1000.0, 500.0
 
 
-def pipe_sim(inlet=G * L, outlet=0.0, **numerics):
+def pipe_sim(inlet=G * L, outlet=0.0, wall_layers=4, **numerics):
     fluid = mps.Fluid("liquid", density=RHO, kinematic_viscosity=NU)
     scene = mps.Scene(dim=2, spacing=L0)
-    scene.pipe(fluid, length=L, height=H, inlet_pressure=inlet, outlet_pressure=outlet)
+    scene.pipe(fluid, length=L, height=H, inlet_pressure=inlet, outlet_pressure=outlet,
+               wall_layers=wall_layers)
     settings = {"clip_negative_pressure": False, "source_term": "divergence",
                 "free_surface": False, **numerics}
     return mps.Simulation(scene, dt=2e-4, **settings)
@@ -52,8 +53,7 @@ def test_new_particles_keep_their_distance(run_to_one_second):
     assert closest >= 0.5 * L0
 
 
-def test_start_up_follows_the_series_solution(run_to_one_second):
-    sim, _, _ = run_to_one_second
+def start_up_error(sim):
     s = sim.state()
     fluid = s["kind"] == Kind.FLUID
     mid = fluid & (np.abs(s["position"][:, 0] - L / 2) < 2 * L0)
@@ -62,7 +62,21 @@ def test_start_up_follows_the_series_solution(run_to_one_second):
     y = (np.arange(10) + 0.5) * L0
     exact = poiseuille_series(y, sim.time, G, H, RHO * NU, RHO)
     u_max = G * H**2 / (8 * RHO * NU)
-    assert np.sqrt(np.mean((u - exact) ** 2)) / u_max < 0.05, (u, exact)
+    return np.sqrt(np.mean((u - exact) ** 2)) / u_max, u, exact
+
+
+def test_start_up_follows_the_series_solution(run_to_one_second):
+    error, u, exact = start_up_error(run_to_one_second[0])
+    assert error < 0.05, (u, exact)
+
+
+def test_single_layer_wall_pipe_follows_the_series_solution():
+    sim = pipe_sim(wall_layers=1)
+    assert "single_layer_wall" in sim.effects
+    while sim.time < 1.0 - 1e-9:
+        sim.step()
+    error, u, exact = start_up_error(sim)
+    assert error < 0.05, (u, exact)
 
 
 def test_equal_pressures_leave_the_fluid_at_rest():

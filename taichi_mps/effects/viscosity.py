@@ -23,8 +23,9 @@ from ..runtime import REAL
 class Viscosity:
     name = "viscosity"
 
-    def __init__(self, particles, neighbors, lattice):
+    def __init__(self, particles, neighbors, lattice, walls=None):
         self.p, self.nb = particles, neighbors
+        self.walls, self.has_walls = walls, walls is not None
         self.re = lattice.re_lap
         self.coefficient = 2.0 * particles.dim / (lattice.lam * lattice.n0_lap)
         self.ghost = ti.Vector.field(particles.dim, REAL, particles.capacity)
@@ -64,7 +65,13 @@ class Viscosity:
             acc -= self.p.velocity[i] * weight(r, self.re)
 
     @ti.func
+    def _virtual_pair(self, i, xv, riv, r, acc: ti.template()):
+        acc -= self.p.velocity[i] * weight(r, self.re)   # virtual wall sites carry u = 0
+
+    @ti.func
     def acceleration(self, i):
         acc = ti.Vector.zero(REAL, self.p.dim)
         self.nb.for_each(i, self.re, self._pair, acc)
+        if ti.static(self.has_walls):
+            self.walls.for_each(i, self.p.position[i], self.re, self._virtual_pair, acc)
         return self.p.viscosity[i] * self.coefficient * acc

@@ -22,8 +22,9 @@ from ..runtime import REAL, serial_light_loops
 class PressureGradient:
     name = "pressure_gradient"
 
-    def __init__(self, particles, neighbors, lattice, numerics, bounds):
+    def __init__(self, particles, neighbors, lattice, numerics, bounds, walls=None):
         self.p, self.nb = particles, neighbors
+        self.walls, self.has_walls = walls, walls is not None
         self.re = lattice.re_grad
         self.coefficient = particles.dim / lattice.n0_grad
         self.use_min = numerics.gradient == "min"
@@ -44,6 +45,11 @@ class PressureGradient:
         if carries_pressure(self.p.kind[j]):
             acc += (self.p.pressure[j] - self.p_hat[i]) * weight(r, self.re) / (r * r) * rij
 
+    @ti.func
+    def _virtual_gradient(self, i, xv, riv, r, acc: ti.template()):
+        # A virtual wall site carries p_i (effects/walls.py): with p^_i it repels i.
+        acc += (self.p.pressure[i] - self.p_hat[i]) * weight(r, self.re) / (r * r) * riv
+
     @ti.kernel
     def correct(self, dt: REAL):
         p = self.p
@@ -55,6 +61,8 @@ class PressureGradient:
                 self.p_hat[i] = p_hat
                 grad = ti.Vector.zero(REAL, p.dim)
                 self.nb.for_each(i, self.re, self._gradient_pair, grad)
+                if ti.static(self.has_walls):
+                    self.walls.for_each(i, p.position[i], self.re, self._virtual_gradient, grad)
                 self.correction[i] = -dt / p.density[i] * self.coefficient * grad
         for k in ti.static(range(5)):
             self.health[k] = 0.0

@@ -28,8 +28,10 @@ from .source import SOURCES
 
 @ti.data_oriented
 class PressurePoisson:
-    def __init__(self, particles, neighbors, lattice, numerics):
+    def __init__(self, particles, neighbors, lattice, numerics, walls=None):
         self.p, self.nb, self.lat, self.num = particles, neighbors, lattice, numerics
+        self.walls = walls                     # effects.walls.VirtualWall or None
+        self.has_walls = walls is not None
         cap, width = particles.capacity, neighbors.max_neighbors
         self.source = SOURCES[numerics.source_term](particles, lattice, numerics)
         self.col = ti.field(ti.i32, (cap, width))
@@ -69,6 +71,14 @@ class PressurePoisson:
                 if kind_j == Kind.FLUID or kind_j == Kind.MIRROR:
                     acc[5] += 1.0
 
+    @ti.func
+    def _virtual_pair(self, i, xv, riv, r, acc: ti.template()):
+        # A virtual wall site adds to the number density only: its pressure follows p_i
+        # (zero normal gradient), so its Laplacian term vanishes.
+        acc[0] += weight(r, self.lat.re_n)
+        if ti.static(self.source.needs_start_density):
+            acc[1] += weight(r, self.lat.re_n)
+
     @ti.kernel
     def _assemble(self):
         p = self.p
@@ -82,6 +92,8 @@ class PressurePoisson:
             if kind == Kind.FLUID or kind == Kind.WALL:
                 acc = ti.Vector.zero(REAL, 6)
                 self.nb.for_each(i, radius, self._pair, acc)
+                if ti.static(self.has_walls):
+                    self.walls.for_each(i, p.position[i], self.lat.re_n, self._virtual_pair, acc)
                 n_star = acc[0]
                 p.number_density[i] = n_star
                 self.row_length[i] = ti.cast(acc[3], ti.i32)

@@ -1,0 +1,58 @@
+"""Single-layer wall model (issue 3): the virtual sites stand in for wall layers 2-4."""
+
+import numpy as np
+import pytest
+
+import taichi_mps as mps
+from taichi_mps.particles import Kind
+
+
+def tank_sim(wall_layers, gravity=(0.0, 0.0)):
+    scene = mps.Scene(dim=2, spacing=0.01)
+    water = mps.Fluid("water", density=1000.0, kinematic_viscosity=1e-6)
+    scene.tank((0.0, 0.0), (0.2, 0.2), wall_layers=wall_layers)
+    scene.block(water, (0.0, 0.0), (0.2, 0.1))
+    scene.gravity = gravity
+    return mps.Simulation(scene, dt=5e-4)
+
+
+def number_density(sim):
+    sim.neighbors.build()
+    sim.poisson.assemble(sim.dt)
+    s = sim.state()
+    return s, s["number_density"] / sim.lattice.n0
+
+
+def test_single_layer_gives_the_full_number_density_at_rest():
+    s1, n1 = number_density(tank_sim(1))
+    s4, n4 = number_density(tank_sim(4))
+    assert np.sum(s1["kind"] == Kind.DUMMY) == 0
+    assert np.sum(s1["kind"] == Kind.WALL) < np.sum(s4["kind"] == Kind.WALL)
+    fluid1, fluid4 = s1["kind"] == Kind.FLUID, s4["kind"] == Kind.FLUID
+    # Same fluid lattice in both: the number densities agree particle by particle.
+    assert np.allclose(s1["position"][fluid1], s4["position"][fluid4])
+    assert np.allclose(n1[fluid1], n4[fluid4], rtol=1e-12)
+    below_surface = fluid1 & (s1["position"][:, 1] < 0.1 - 2.5 * 0.01)
+    assert np.allclose(n1[below_surface], 1.0, atol=1e-9)   # full lattice, walls included
+    walls1 = s1["kind"] == Kind.WALL
+    wet = walls1 & (s1["position"][:, 1] < 0.05) & (s1["position"][:, 1] > 0.0)
+    assert np.allclose(n1[wet], 1.0, atol=1e-9)              # side walls beside the water
+
+
+@pytest.mark.parametrize("wall_layers", [1, 4])
+def test_both_wall_models_hold_a_resting_column(wall_layers):
+    sim = tank_sim(wall_layers, gravity=(0.0, -9.81))
+    for _ in range(200):
+        last = sim.step()
+    s = sim.state()
+    fluid = s["kind"] == Kind.FLUID
+    bottom = fluid & (s["position"][:, 1] < 0.01)
+    rho_g_h = 1000.0 * 9.81 * 0.1
+    assert abs(s["pressure"][bottom].mean() / rho_g_h - 1.0) < 0.1
+    assert last["max_speed"] < 0.05 * np.sqrt(9.81 * 0.1)
+
+
+def test_wall_layers_must_be_one_or_four():
+    scene = mps.Scene(dim=2, spacing=0.01)
+    with pytest.raises(ValueError, match="wall_layers"):
+        scene.tank((0.0, 0.0), (0.2, 0.2), wall_layers=2)
