@@ -65,8 +65,13 @@ class Viscosity:
             acc -= self.p.velocity[i] * weight(r, self.re)
 
     @ti.func
-    def _virtual_pair(self, i, xv, riv, r, acc: ti.template()):
-        acc -= self.p.velocity[i] * weight(r, self.re)   # virtual wall sites carry u = 0
+    def _virtual_pair(self, i, xv, riv, r, layer, acc: ti.template()):
+        # Virtual wall sites (effects/walls.py): layer 2 carries the ghost velocity -u_i,
+        # deeper layers u = 0.
+        factor = 1.0
+        if layer == 2:
+            factor = 2.0
+        acc -= factor * self.p.velocity[i] * weight(r, self.re)
 
     @ti.func
     def acceleration(self, i):

@@ -16,7 +16,9 @@ would have contributed them:
   (A Neumann extension p_v = p_i + rho g.(x_v - x_i) was tried: with the source term
   already answering the fluid's approach to the wall it counts the support twice, 2x the
   hydrostatic pressure on the first step.)
-- viscosity: virtual sites carry u = 0, as the dummy layers of the 4-layer wall do.
+- viscosity: the layer-2 sites carry the ghost velocity -u_i (the antisymmetric
+  extension of the fluid velocity across the wall, as the layer-1 ghost velocities of
+  effects/viscosity.py do), deeper sites u = 0, as the dummy layers of the 4-layer wall.
 
 Faces are axis-aligned (tank faces; the two walls of a pipe). The tangential ranges of
 the faces partition the virtual sites, so a tank's corner sites are counted once.
@@ -66,8 +68,8 @@ class VirtualWall:
 
     @ti.func
     def for_each(self, i, xi, radius, task: ti.template(), acc: ti.template()):
-        """Call ``task(i, x_v, r_iv, r, acc)`` for every virtual wall site x_v within
-        ``radius`` of xi (r_iv = x_v - xi)."""
+        """Call ``task(i, x_v, r_iv, r, layer, acc)`` for every virtual wall site x_v
+        within ``radius`` of xi (r_iv = x_v - xi; layer 2, 3 or 4 of the full wall)."""
         for f in ti.static(range(len(self.faces))):
             a = ti.static(self.faces[f][0])
             row = ti.static(self.faces[f][1])
@@ -92,4 +94,4 @@ class VirtualWall:
                             riv = xv - xi
                             r = riv.norm()
                             if r > 0.0 and r < radius:
-                                task(i, xv, riv, r, acc)
+                                task(i, xv, riv, r, k + 1, acc)

@@ -46,7 +46,7 @@ class PressureGradient:
             acc += (self.p.pressure[j] - self.p_hat[i]) * weight(r, self.re) / (r * r) * rij
 
     @ti.func
-    def _virtual_gradient(self, i, xv, riv, r, acc: ti.template()):
+    def _virtual_gradient(self, i, xv, riv, r, layer, acc: ti.template()):
         # A virtual wall site carries p_i (effects/walls.py): with p^_i it repels i.
         acc += (self.p.pressure[i] - self.p_hat[i]) * weight(r, self.re) / (r * r) * riv
 

@@ -72,7 +72,7 @@ class PressurePoisson:
                     acc[5] += 1.0
 
     @ti.func
-    def _virtual_pair(self, i, xv, riv, r, acc: ti.template()):
+    def _virtual_pair(self, i, xv, riv, r, layer, acc: ti.template()):
         # A virtual wall site adds to the number density only: its pressure follows p_i
         # (zero normal gradient), so its Laplacian term vanishes.
         acc[0] += weight(r, self.lat.re_n)
