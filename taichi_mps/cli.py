@@ -126,9 +126,13 @@ def cmd_validate(args) -> int:
             print(json.dumps(result))
     elif args.case == "poiseuille":
         until = args.until or 15.0
-        result = validation.poiseuille(until=until, window=(until - 0.2, until), out=out,
-                                       **settings)
-        print(json.dumps(result))
+        models = [settings.pop("wall_layers")] if "wall_layers" in settings else [4, 1]
+        results = []
+        for layers in models:
+            results.append(validation.poiseuille(until=until, window=(until - 0.2, until),
+                                                 out=out, wall_layers=layers, **settings))
+            print(json.dumps({k: v for k, v in results[-1].items() if k not in ("y", "u")}))
+        print(f"wrote {validation.poiseuille_profiles(results, out)}")
     else:
         runs = validation.dam_break(resolutions=args.resolutions or (20, 40),
                                     until=args.until or 1.0, out=out, **settings)

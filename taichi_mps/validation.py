@@ -212,6 +212,8 @@ def poiseuille(until=15.0, window=(14.8, 15.0), x_probe=1.0, snapshots=(0.2, 0.5
         "startup_errors": {str(t): float(np.sqrt(np.mean(
             ((p - poiseuille_series(y, t, G, h, mu, rho)) / u_max) ** 2)))
             for t, p in startup.items()},
+        "wall_layers": pipe.wall_layers, "y": y.tolist(), "u": u.tolist(),
+        "height": h, "G": G, "mu": mu,
     }
     if out is not None:
         out = Path(out)
@@ -230,7 +232,30 @@ def poiseuille(until=15.0, window=(14.8, 15.0), x_probe=1.0, snapshots=(0.2, 0.5
         ax[1].set(xlabel="u [m/s]", ylabel="y [m]", title="start-up: series (lines), MPS (dots)")
         ax[1].legend()
         fig.tight_layout()
-        fig.savefig(out / "profile.png", dpi=90)
+        fig.savefig(out / f"profile_{pipe.wall_layers}layer.png", dpi=90)
         plt.close(fig)
-        (out / "poiseuille.json").write_text(json.dumps(result, indent=1))
+        (out / f"poiseuille_{pipe.wall_layers}layer.json").write_text(json.dumps(result, indent=1))
     return result
+
+
+def poiseuille_profiles(results, out) -> Path:
+    """One plot of the steady profiles of several runs (e.g. both wall models) against the
+    analytic profile: ``out/profile.png``."""
+    plt = _plt()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    first = results[0]
+    h, G, mu = first["height"], first["G"], first["mu"]
+    yy = np.linspace(0, h, 100)
+    ax.plot(G / (2 * mu) * yy * (h - yy), yy, "k-", label="analytic")
+    for r, marker in zip(results, "os^", strict=False):
+        layers = r["wall_layers"]
+        ax.plot(r["u"], r["y"], marker, mfc="none",
+                label=f"MPS, {layers} wall layer{'s' if layers > 1 else ''}: L2 {r['l2_error']:.1%}")
+    ax.set(xlabel="u [m/s]", ylabel="y [m]", title="Plane Poiseuille flow at x = 1 m, t = 14.8-15 s")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "profile.png", dpi=90)
+    plt.close(fig)
+    return out / "profile.png"

@@ -99,3 +99,13 @@ def test_bad_pipe_input_names_the_parameter(kwargs, match):
     args = {"length": L, "height": H, "inlet_pressure": 300.0, "outlet_pressure": 0.0, **kwargs}
     with pytest.raises(ValueError, match=match):
         scene.pipe(mps.Fluid("liquid", density=RHO, kinematic_viscosity=NU), **args)
+
+
+def test_profile_plot_holds_both_wall_models(tmp_path):
+    from taichi_mps.validation import poiseuille_profiles
+
+    y = (np.arange(10) + 0.5) * L0
+    runs = [{"wall_layers": w, "y": y.tolist(), "u": (G / (2 * RHO * NU) * y * (H - y)).tolist(),
+             "l2_error": 0.01 * w, "height": H, "G": G, "mu": RHO * NU} for w in (4, 1)]
+    path = poiseuille_profiles(runs, tmp_path)
+    assert path.stat().st_size > 0
