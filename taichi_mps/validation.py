@@ -27,6 +27,15 @@ def _plt():
     return plt
 
 
+def _save(fig, out: Path, stem: str, result: dict | None = None) -> None:
+    """Write a validation figure (and its numbers) as out/stem.png (+ out/stem.json)."""
+    fig.tight_layout()
+    fig.savefig(out / f"{stem}.png", dpi=90)
+    _plt().close(fig)
+    if result is not None:
+        (out / f"{stem}.json").write_text(json.dumps(result, indent=1))
+
+
 def probe_pressure(state: dict, points: np.ndarray, radius: float) -> np.ndarray:
     """Pressure at probe points: the MPS-weighted mean w = re/r - 1 of the fluid particles
     within ``radius`` (NaN where none)."""
@@ -96,10 +105,7 @@ def hydrostatic(spacing=0.01, height=0.3, width=0.2, until=1.0, settle=0.5, samp
         ax[1].set(xlabel="t [s]", ylabel=r"$p / \rho g H$",
                   title=f"std {result['oscillation']:.3f}, max |u| {result['max_speed']:.3f} m/s")
         ax[1].legend()
-        fig.tight_layout()
-        fig.savefig(out / f"hydrostatic_l0_{spacing:g}.png", dpi=90)
-        plt.close(fig)
-        (out / f"hydrostatic_l0_{spacing:g}.json").write_text(json.dumps(result, indent=1))
+        _save(fig, out, f"hydrostatic_l0_{spacing:g}", result)
     return result
 
 
@@ -140,9 +146,7 @@ def dam_break(resolutions=(20, 40), until=1.0, out="renders/dam_break_front", **
         ax.plot(r["T"], r["Z"], label=f"a/l0 = {r['resolution']} ({r['particles']} particles)")
     ax.set(xlabel=r"$T = t \sqrt{2g/a}$", ylabel="Z = front / a", title="Dam break surge front")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "front.png", dpi=90)
-    plt.close(fig)
+    _save(fig, out, "front")
     return runs
 
 
@@ -231,10 +235,7 @@ def poiseuille(until=15.0, window=(14.8, 15.0), x_probe=1.0, snapshots=(0.2, 0.5
             ax[1].plot(p, y, "o", color=line.get_color(), label=f"t = {t} s")
         ax[1].set(xlabel="u [m/s]", ylabel="y [m]", title="start-up: series (lines), MPS (dots)")
         ax[1].legend()
-        fig.tight_layout()
-        fig.savefig(out / f"profile_{pipe.wall_layers}layer.png", dpi=90)
-        plt.close(fig)
-        (out / f"poiseuille_{pipe.wall_layers}layer.json").write_text(json.dumps(result, indent=1))
+        _save(fig, out, f"poiseuille_{pipe.wall_layers}layer", result)
     return result
 
 
@@ -255,7 +256,5 @@ def poiseuille_profiles(results, out) -> Path:
                 label=f"MPS, {layers} wall layer{'s' if layers > 1 else ''}: L2 {r['l2_error']:.1%}")
     ax.set(xlabel="u [m/s]", ylabel="y [m]", title="Plane Poiseuille flow at x = 1 m, t = 14.8-15 s")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "profile.png", dpi=90)
-    plt.close(fig)
+    _save(fig, out, "profile")
     return out / "profile.png"
