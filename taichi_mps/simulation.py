@@ -194,22 +194,29 @@ class Simulation:
                 f"particle capacity {self.particles.capacity} exhausted "
                 f"({self.particles.overflow[None]} particles could not be created)"
             )
+        # A step too large for the speeds it produced also throws particles through walls
+        # or stalls the PPE: name the Courant limit in those messages too.
+        too_fast = ""
+        if courant > self.numerics.courant_limit:
+            too_fast = (
+                f"Courant number {courant:.3g} = max|u| dt / l0 (max|u| = {max_speed:.3g} m/s) "
+                f"exceeds the limit {self.numerics.courant_limit}: reduce dt below "
+                f"{self.numerics.courant_limit * self.spacing / max(max_speed, 1e-300):.3g} s"
+            )
         if bad > 0:
             self._fail(f"{int(bad)} particle(s) have a non-finite velocity (NaN/inf)")
         if escaped > 0:
-            self._fail(f"{int(escaped)} fluid particle(s) left the domain through the walls")
+            self._fail(f"{int(escaped)} fluid particle(s) left the domain through the walls"
+                       + (f"; {too_fast}" if too_fast else ""))
         if iterations >= self.numerics.max_iterations and residual > self.numerics.tolerance:
             self._fail(
                 f"the PPE did not converge: residual {residual:.3g} > tolerance "
                 f"{self.numerics.tolerance:g} after {iterations} iterations "
                 "(raise max_iterations, or the flow is blowing up)"
+                + (f"; {too_fast}" if too_fast else "")
             )
-        if courant > self.numerics.courant_limit:
-            self._fail(
-                f"Courant number {courant:.3g} = max|u| dt / l0 (max|u| = {max_speed:.3g} m/s) "
-                f"exceeds the limit {self.numerics.courant_limit}: reduce dt below "
-                f"{self.numerics.courant_limit * self.spacing / max(max_speed, 1e-300):.3g} s"
-            )
+        if too_fast:
+            self._fail(too_fast)
 
     def _fail(self, cause: str):
         raise SimulationError(self.step_count, self.time, cause, self.explicit.last_good_state())
