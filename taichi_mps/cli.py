@@ -1,5 +1,5 @@
 """Command line: ``taichi-mps run SCENE``, ``taichi-mps plot DIR``, ``taichi-mps bench``,
-``taichi-mps validate CASE``.
+``taichi-mps validate CASE``, ``taichi-mps stress [CASE ...] [--long]``.
 
 A scene script (see scenes/) defines
 
@@ -201,6 +201,16 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def cmd_stress(args) -> int:
+    from .stress_report import main as stress_main
+
+    try:
+        return stress_main(cases=args.cases, long=args.long, out=args.out)
+    except ValueError as e:
+        print(f"taichi-mps: {e}", file=sys.stderr)
+        return 2
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="taichi-mps", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -253,6 +263,14 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument("--set", action="append", metavar="KEY=VALUE",
                           help="scene parameter or numerics setting (repeatable)")
     validate.set_defaults(func=cmd_validate)
+
+    stress = sub.add_parser("stress", help="hard cases with pass criteria: table, CSV/JSON, frames")
+    stress.add_argument("cases", nargs="*", metavar="CASE",
+                        help="cases to run (default: all; see taichi_mps/stress_cases.py)")
+    stress.add_argument("--long", action="store_true",
+                        help="the long versions (minutes each; default: the short ones)")
+    stress.add_argument("--out", default="renders/stress", help="results folder")
+    stress.set_defaults(func=cmd_stress)
     return parser
 
 

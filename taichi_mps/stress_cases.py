@@ -1,0 +1,409 @@
+"""The stress cases, each defined once: ``CASES[name](long) -> stress.Setup``.
+
+``long=False`` is the short version (tests/test_stress.py, seconds); ``long=True`` the
+one ``taichi-mps stress --long`` runs (minutes). Physics parameters are the project's
+defaults; the two-fluid cases use the model where it currently works (nu_l = 1e-4 m^2/s,
+sigma = 0.01 N/m, R >= 12 l0), so they can be rerun unchanged when the model changes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import taichi_mps as mps
+
+from . import validation_bubbles as vb
+from .numerics import Numerics
+from .particles import Kind
+from .probes import interpolate
+from .stress import Criterion, Setup
+
+G = 9.81
+WATER = dict(density=1000.0, kinematic_viscosity=1.0e-6)
+
+
+def _scene_sim(scene_file: str, **settings):
+    from .validation import _simulation
+
+    return _simulation(scene_file, settings)[1]
+
+
+def _fluid_mass(sim) -> float:
+    n = sim.particles.count[None]
+    kind = sim.particles.kind.to_numpy()[:n]
+    rho = sim.particles.density.to_numpy()[:n]
+    return float(rho[kind == Kind.FLUID].sum() * sim.spacing**sim.dim)
+
+
+def _tank(width, height, fill_height, spacing, fill_width=None):
+    water = mps.Fluid("water", **WATER)
+    scene = mps.Scene(dim=2, spacing=spacing)
+    scene.tank((0.0, 0.0), (width, height))
+    scene.block(water, (0.0, 0.0), (fill_width or width, fill_height))
+    scene.gravity = (0.0, -G)
+    return scene
+
+
+# -- dam break: impact on the far wall and overturning -------------------------------------
+def dam_break(long: bool) -> Setup:
+    """Koshizuka & Oka's column (a = 0.146 m) hits the far wall, runs up it and
+    overturns. Impact pressure: probe on the far wall's inner face at y = 0.2 a."""
+    a = 0.146
+    resolution, until = (25, 2.0) if long else (10, 0.6)
+    sim = _scene_sim("dam_break.py", resolution=resolution)
+    probe = np.array([[4 * a, 0.2 * a]])
+    scale = 1000.0 * G * 2 * a   # the column's hydrostatic floor pressure
+
+    def sampler(sim, state, record):
+        p = interpolate(state, probe, sim.lattice.re_n, "pressure")[0]
+        record.extra.setdefault("probe_pressure", []).append(0.0 if math.isnan(p) else float(p))
+        record.extra.setdefault("probe_t", []).append(sim.time)
+        fluid = state["kind"] == Kind.FLUID
+        x = state["position"][fluid]
+        near_wall = x[:, 0] > 3 * a
+        record.extra.setdefault("runup", []).append(float(x[near_wall, 1].max()) if near_wall.any() else 0.0)
+
+    def judge(sim, record):
+        p = np.array(record.extra["probe_pressure"])
+        t = np.array(record.extra["probe_t"])
+        k = int(np.argmax(p))
+        return [
+            Criterion("impact_peak", float(p[k] / scale), 0.5, at_least=True,
+                      note=f"peak {p[k]:.0f} Pa at t = {t[k]:.3f} s, / rho g 2a = {scale:.0f} Pa"),
+            Criterion("runup", max(record.extra["runup"]) / a, 1.0, at_least=True,
+                      note="highest fluid within a of the far wall, / a"),
+        ]
+
+    return Setup(sim, sim.steps_until(until), sample_every=1, sampler=sampler, judge=judge,
+                 energy_floor=_fluid_mass(sim) * G * sim.spacing,
+                 notes=f"a/l0 = {resolution}, to t = {until} s")
+
+
+# -- hydrostatic tank, thousands of steps -----------------------------------------------------
+def hydrostatic(long: bool) -> Setup:
+    """The still column of scenes/hydrostatic.py. Spurious kinetic energy: bounded by
+    the KE of the whole column moving at 0.05 sqrt(g H) (the still-water threshold of
+    tests/test_hydrostatic.py), and its linear trend over the second half reported."""
+    height, spacing, steps = (0.3, 0.01, 10000) if long else (0.3, 0.02, 2000)
+    sim = _scene_sim("hydrostatic.py", spacing=spacing, height=height)
+    mass = _fluid_mass(sim)
+    still = 0.5 * mass * 0.05**2 * G * height
+
+    def sampler(sim, state, record):
+        fluid = state["kind"] == Kind.FLUID
+        record.extra.setdefault("centre_of_mass_y", []).append(float(state["position"][fluid, 1].mean()))
+
+    def judge(sim, record):
+        t = np.array([s["t"] for s in record.samples])
+        ke = np.array([s["kinetic_energy"] for s in record.samples])
+        half = t >= 0.5 * t[-1]
+        slope = np.polyfit(t[half], ke[half], 1)[0] if half.sum() > 2 else math.nan
+        growth = slope * (t[half][-1] - t[half][0]) / max(ke[half].mean(), 1e-300)
+        com = np.array(record.extra["centre_of_mass_y"])
+        return [
+            Criterion("ke_trend_second_half", float(growth), 0.5,
+                      note="fitted KE change over the second half / its mean KE"),
+            Criterion("com_drift", float(np.abs(com - com[0]).max() / sim.spacing), 0.5,
+                      note="centre-of-mass height change / l0"),
+        ]
+
+    return Setup(sim, steps, sample_every=20, ke_limit=still, sampler=sampler, judge=judge,
+                 notes=f"l0 = {spacing} m, dt = {sim.dt:g} s")
+
+
+# -- the pipe at higher Reynolds number ---------------------------------------------------------
+def pipe_high_re(long: bool) -> Setup:
+    """scenes/poiseuille.py at 4x the paper's pressure gradient: u_max = 1 m/s, Re = u_max h
+    / nu = 20 (the paper's: 5). From rest the flow accelerates monotonically to the steady
+    profile, so KE <= KE_steady = rho L h u_max^2 (4/15)."""
+    gradient, height, nu, rho = 2000.0, 0.2, 1.0e-2, 1000.0   # Pa/m
+    length, until = (2.0, 3.0) if long else (0.6, 0.15)
+    sim = _scene_sim("poiseuille.py", length=length, inlet_pressure=gradient * length)
+    u_max = gradient * height**2 / (8 * rho * nu)
+    ke_steady = rho * length * height * u_max**2 * 4.0 / 15.0
+
+    def judge(sim, record):
+        state = record.last_state
+        fluid = state["kind"] == Kind.FLUID
+        x = state["position"][fluid]
+        axis = np.abs(x[:, 1] - 0.5 * height) < sim.spacing
+        u_axis = float(state["velocity"][fluid][axis, 0].mean())
+        return [Criterion("u_axis_over_u_max", u_axis / u_max, 1.05,
+                          note=f"u_max = {u_max:.3g} m/s, Re = {u_max * height / nu:.0f}")]
+
+    return Setup(sim, sim.steps_until(until), sample_every=50, open_axes=(0,),
+                 ke_limit=ke_steady, judge=judge, notes=f"L = {length} m, Re = 20, to t = {until} s")
+
+
+# -- time steps at and beyond the stability limits --------------------------------------------
+def _courant_dam(courant: float, long: bool):
+    """The dam break with dt = courant l0 / u_ref (u_ref = 2 sqrt(2 g a))."""
+    return _scene_sim("dam_break.py", resolution=20 if long else 10, courant=courant)
+
+
+def dt_near_courant(long: bool) -> Setup:
+    """dt at 0.6 of the Courant limit against the Ritter speed bound: the run's own
+    Courant number peaks close to (but under) the 0.4 limit at impact."""
+    sim = _courant_dam(0.6 * Numerics().courant_limit, long)
+    until = 1.0 if long else 0.4
+
+    def judge(sim, record):
+        c = max(s["courant"] for s in record.steps)
+        return [Criterion("max_courant", c, sim.numerics.courant_limit,
+                          note=f"dt = {sim.dt:.3g} s")]
+
+    return Setup(sim, sim.steps_until(until), energy_floor=_fluid_mass(sim) * G * sim.spacing,
+                 judge=judge, notes="dt = 0.24 l0 / u_ref")
+
+
+def dt_beyond_courant(long: bool) -> Setup:
+    """dt at 1.5x the Courant limit against the Ritter speed: the run must stop with a
+    SimulationError naming the Courant limit (before any NaN or escape)."""
+    sim = _courant_dam(1.5 * Numerics().courant_limit, long)
+    return Setup(sim, sim.steps_until(1.0), expect_error=("Courant", "exceeds the limit"),
+                 notes="dt = 0.6 l0 / u_ref")
+
+
+def _viscous_pipe(fraction: float):
+    """The paper's pipe (nu = 1e-2 m^2/s, Courant ~ 0.01) with dt a fraction of the
+    viscous limit 0.2 l0^2 / nu = 8e-3 s: viscosity sets the step here."""
+    spacing, nu = 0.02, 1.0e-2
+    dt = fraction * Numerics().viscous_limit * spacing**2 / nu
+    return _scene_sim("poiseuille.py", length=0.6, inlet_pressure=300.0, dt=dt)
+
+
+def dt_near_viscous(long: bool) -> Setup:
+    sim = _viscous_pipe(0.95)
+    until = 4.0 if long else 0.5
+    ke_steady = 1000.0 * 0.6 * 0.2 * 0.25**2 * 4.0 / 15.0
+    return Setup(sim, sim.steps_until(until), sample_every=5, open_axes=(0,),
+                 ke_limit=ke_steady, notes=f"dt = 0.95 x viscous limit = {sim.dt:.3g} s")
+
+
+def dt_beyond_viscous(long: bool) -> Setup:
+    try:
+        _viscous_pipe(1.05)
+    except ValueError as e:
+        return Setup(None, 0, expect_error=("viscous limit",), build_error=e,
+                     notes="dt = 1.05 x viscous limit")
+    return Setup(None, 0, expect_error=("viscous limit",), notes="built without an error")
+
+
+# -- awkward starts ------------------------------------------------------------------------------
+def _overlapping_block(distance: float, **numerics):
+    """A resting block whose every third particle is moved towards its right neighbour,
+    leaving the pair ``distance`` l0 apart."""
+    spacing = 0.01
+    sim = mps.Simulation(_tank(0.3, 0.2, 0.1, spacing), dt=5e-4, **numerics)
+    n = sim.particles.count[None]
+    x = sim.particles.position.to_numpy()
+    kind = sim.particles.kind.to_numpy()[:n]
+    fluid = np.nonzero(kind == Kind.FLUID)[0]
+    moved = fluid[::3]
+    moved = moved[x[moved, 0] < 0.3 - 1.5 * spacing]   # those with a right neighbour
+    x[moved, 0] += (1.0 - distance) * spacing
+    sim.particles.position.from_numpy(x)
+    sim.neighbors.invalidate()
+    return sim, len(moved)
+
+
+def overlapping_start(long: bool, **numerics) -> Setup:
+    """Pairs 0.5 l0 apart (the collision distance) at the start: the collision model and
+    the PPE must separate them without an explosion. Energy floor: the block lifted by
+    one spacing (M g l0)."""
+    sim, pairs = _overlapping_block(0.5, **numerics)
+
+    def judge(sim, record):
+        from scipy.spatial import cKDTree
+
+        state = record.last_state
+        x = state["position"][state["kind"] == Kind.FLUID]
+        d, _ = cKDTree(x).query(x, k=2)
+        return [Criterion("min_distance_end", float(d[:, 1].min() / sim.spacing), 0.5,
+                          at_least=True, note="closest fluid pair at the end / l0")]
+
+    return Setup(sim, 4000 if long else 400, energy_floor=_fluid_mass(sim) * G * sim.spacing,
+                 judge=judge, notes=f"{pairs} pairs at 0.5 l0")
+
+
+def overlapping_start_mixed(long: bool) -> Setup:
+    """The same start with the Eq. (3) source, which corrects a density error gently."""
+    return overlapping_start(long, source_term="mixed")
+
+
+def overlapping_closer(long: bool) -> Setup:
+    """Pairs 0.2 l0 apart: the first PPE throws particles out at tens of m/s (measured);
+    the run must stop at that step with an error that names the Courant limit."""
+    sim, pairs = _overlapping_block(0.2)
+    return Setup(sim, 100, expect_error=("Courant", "exceeds the limit"),
+                 notes=f"{pairs} pairs at 0.2 l0")
+
+
+def thin_film(long: bool) -> Setup:
+    """A film two particles thick on the floor of a wide tank: every particle is at the
+    free surface. It must stay on the floor: not sink into the wall, not fly off."""
+    spacing = 0.005
+    scene = _tank(0.4, 0.05, 2 * spacing, spacing)
+    sim = mps.Simulation(scene, dt=5e-4)
+    steps = 10000 if long else 600
+
+    def judge(sim, record):
+        state = record.last_state
+        fluid = state["kind"] == Kind.FLUID
+        top = float(state["position"][fluid, 1].max())
+        return [Criterion("film_top", top / spacing, 3.0, note="highest particle at the end / l0 "
+                          "(starts at 1.5)")]
+
+    return Setup(sim, steps, sample_every=20, energy_floor=0.01 * _fluid_mass(sim) * G * spacing,
+                 judge=judge, notes="2 rows, l0 = 5 mm")
+
+
+def single_particle(long: bool) -> Setup:
+    """One fluid particle in an empty tank falls 7 l0 onto the floor. Free fall until
+    it is within re of the floor, then the wall must stop it."""
+    spacing = 0.01
+    water = mps.Fluid("water", **WATER)
+    scene = mps.Scene(dim=2, spacing=spacing)
+    scene.tank((0.0, 0.0), (0.1, 0.1))
+    scene.block(water, (0.04, 0.07), (0.05, 0.08))   # one site: (0.045, 0.075)
+    scene.gravity = (0.0, -G)
+    sim = mps.Simulation(scene, dt=1e-3)
+    y0 = 0.075
+    steps = 3000 if long else 500
+
+    def sampler(sim, state, record):
+        fluid = state["kind"] == Kind.FLUID
+        record.extra.setdefault("y", []).append(float(state["position"][fluid, 1][0]))
+
+    def judge(sim, record):
+        t = np.array([s["t"] for s in record.samples])
+        y = np.array(record.extra["y"])
+        free = y0 - 0.5 * G * t**2 > 2.1 * spacing + 0.5 * spacing   # not yet near the floor
+        error = np.abs(y[free] - (y0 - 0.5 * G * t[free] ** 2)).max() / spacing
+        return [Criterion("free_fall_error", float(error), 0.1,
+                          note="|y - (y0 - g t^2/2)| / l0 before the floor"),
+                Criterion("end_height", float(y[-1] / spacing), 0.0, at_least=True,
+                          note="final y / l0 (the floor's inner face is 0)")]
+
+    floor = 0.01 * _fluid_mass(sim) * G * spacing   # 1% of m g l0: round-off room
+    return Setup(sim, steps, sample_every=5, energy_floor=floor, sampler=sampler, judge=judge,
+                 notes="1 fluid particle, dt = 1e-3 s")
+
+
+def full_tank(long: bool) -> Setup:
+    """Water filling its tank to the lid: fluid touches the wall on every side, so the
+    PPE has no free-surface row (the pressure is gauged to min 0). Pressure at the floor
+    must stay rho g H, the water still."""
+    spacing, size = 0.01, 0.2
+    scene = _tank(size, size, size, spacing)
+    sim = mps.Simulation(scene, dt=1e-3)
+    steps = 5000 if long else 300
+    still = 0.5 * _fluid_mass(sim) * 0.05**2 * G * size
+
+    def judge(sim, record):
+        state = record.last_state
+        p = state["pressure"][state["kind"] == Kind.FLUID]
+        return [Criterion("p_max_error", abs(float(p.max()) / (1000.0 * G * size) - 1.0), 0.1,
+                          note="max pressure vs rho g H at the end")]
+
+    return Setup(sim, steps, sample_every=20, ke_limit=still, judge=judge,
+                 notes="0.2 m box full, dt = 1e-3 s")
+
+
+# -- two fluids ------------------------------------------------------------------------------------
+LIQUID = dict(density=71.25, kinematic_viscosity=1.0e-4, surface_tension=0.01)
+GAS_VISCOSITY = 1.44e-5
+BUBBLE_SPACING = 1.0e-4
+BUBBLE_DT = 1.0e-5
+
+
+def _bubbles(centres, radius, width, gas_density=1.25, height=None):
+    """Bubbles of ``radius`` in a liquid column ``width`` wide, free surface on top."""
+    l0 = BUBBLE_SPACING
+    height = height or width
+    liquid = mps.Fluid("liquid", **LIQUID)
+    gas = mps.Fluid("gas", density=gas_density, kinematic_viscosity=GAS_VISCOSITY)
+    scene = mps.Scene(dim=2, spacing=l0)
+    scene.tank((0.0, 0.0), (width, height + 4 * l0))
+    scene.block(liquid, (0.0, 0.0), (width, height))
+    for c in centres:
+        scene.bubble(gas, center=c, radius=radius)
+    scene.gravity = (0.0, -G)
+    sim = mps.Simulation(scene, dt=BUBBLE_DT, source_term="mixed")
+    return sim, liquid
+
+
+def _bubble_setup(sim, radius, count, steps, notes, pieces_end=None) -> Setup:
+    """Energy floor: the surface energy of the initial interfaces (sigma 2 pi R each)."""
+    v0 = vb.gas_volume(sim.state(), sim.lattice.n0, sim.spacing)
+
+    def sampler(sim, state, record):
+        if sim.step_count == 0:
+            return
+        record.extra.setdefault("gas_volume", []).append(vb.gas_volume(state, sim.lattice.n0, sim.spacing))
+        record.extra.setdefault("pieces", []).append(vb.gas_pieces(state, sim.spacing))
+
+    def judge(sim, record):
+        volume = np.array(record.extra.get("gas_volume", [v0]))
+        pieces = record.extra.get("pieces", [count])
+        crit = [Criterion("gas_volume", float(np.abs(volume / v0 - 1.0).max()), 0.03,
+                          note="max |V/V0 - 1| (V from n0 / n_i)")]
+        if pieces_end is not None:
+            crit.append(Criterion("pieces_end", float(pieces[-1]), float(pieces_end),
+                                  note=f"gas pieces at the end (start {count})"))
+        else:
+            crit.append(Criterion("pieces_max", float(max(pieces)), float(count),
+                                  note="gas pieces, max over the run"))
+        return crit
+
+    floor = count * LIQUID["surface_tension"] * 2 * math.pi * radius
+    return Setup(sim, steps, sample_every=20, energy_floor=floor, sampler=sampler, judge=judge,
+                 notes=notes)
+
+
+def bubble_ratio_1000(long: bool) -> Setup:
+    """A rising bubble (R = 15 l0) with gas 1000x lighter than the liquid."""
+    radius, width = 15 * BUBBLE_SPACING, 0.006
+    sim, liquid = _bubbles([(0.5 * width, 0.0025)], radius, width,
+                           gas_density=LIQUID["density"] / 1000.0)
+    return _bubble_setup(sim, radius, 1, 3000 if long else 100, "rho_l / rho_g = 1000, R = 15 l0")
+
+
+def bubble_near_wall(long: bool) -> Setup:
+    """A rising bubble (R = 15 l0) two spacings from the left wall."""
+    radius, width = 15 * BUBBLE_SPACING, 0.006
+    sim, _ = _bubbles([(radius + 2 * BUBBLE_SPACING, 0.0025)], radius, width)
+    return _bubble_setup(sim, radius, 1, 3000 if long else 200, "gap 2 l0 to the wall, R = 15 l0")
+
+
+def bubbles_merging(long: bool) -> Setup:
+    """Two bubbles (R = 12 l0) side by side, one liquid row between them: the film must
+    drain and the bubbles merge into one, keeping their volume."""
+    radius, width = 12 * BUBBLE_SPACING, 0.007
+    gap = 2 * BUBBLE_SPACING   # centre distance 2R + gap: one liquid site between
+    x0 = 0.5 * width - radius - 0.5 * gap
+    sim, _ = _bubbles([(x0, 0.0025), (width - x0, 0.0025)], radius, width)
+    return _bubble_setup(sim, radius, 2, 3000 if long else 150, "R = 12 l0, one row apart",
+                         pieces_end=1)
+
+
+CASES = {
+    "dam_break": dam_break,
+    "hydrostatic": hydrostatic,
+    "pipe_high_re": pipe_high_re,
+    "dt_near_courant": dt_near_courant,
+    "dt_beyond_courant": dt_beyond_courant,
+    "dt_near_viscous": dt_near_viscous,
+    "dt_beyond_viscous": dt_beyond_viscous,
+    "overlapping_start": overlapping_start,
+    "overlapping_start_mixed": overlapping_start_mixed,
+    "overlapping_closer": overlapping_closer,
+    "thin_film": thin_film,
+    "single_particle": single_particle,
+    "full_tank": full_tank,
+    "bubble_ratio_1000": bubble_ratio_1000,
+    "bubble_near_wall": bubble_near_wall,
+    "bubbles_merging": bubbles_merging,
+}

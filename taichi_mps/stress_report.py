@@ -1,0 +1,126 @@
+"""``taichi-mps stress``: run stress cases, print a table, write results and frames.
+
+Under ``out`` (default renders/stress/): ``results.csv`` (a row per case and criterion)
+and ``results.json``, both rewritten after every case so that a case that fails or
+is interrupted never loses the ones before it; ``<case>_steps.csv`` (per-step numbers)
+and ``<case>.png`` (the last state, or the last good one of a failed run).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .particles import Kind
+
+CSV_COLUMNS = ["case", "version", "steps", "simulated_time", "wall_seconds", "criterion",
+               "value", "bound", "passed", "note"]
+STEP_COLUMNS = ["t", "step", "kinetic_energy", "max_speed", "courant", "ppe_iterations",
+                "ppe_residual", "fluid_particles"]
+
+
+def table(results) -> str:
+    lines = [f"{'case':20s} {'ver':5s} {'steps':>6s} {'t [s]':>8s} {'wall [s]':>8s}  "
+             f"{'criterion':22s} {'value':>10s} {'bound':>9s}  result"]
+    for r in results:
+        head = (f"{r.case:20s} {'long' if r.long else 'short':5s} {r.steps:6d} "
+                f"{r.simulated_time:8.4g} {r.wall_seconds:8.1f}")
+        for k, c in enumerate(r.criteria):
+            prefix = head if k == 0 else " " * len(head)
+            lines.append(f"{prefix}  {c.name:22s} {c.value:10.4g} {c.bound_text():>9s}  "
+                         f"{'pass' if c.passed else 'FAIL'}")
+        if r.error:
+            lines.append(" " * len(head) + f"  stopped: {r.error}")
+    return "\n".join(lines)
+
+
+def _rows(results):
+    for r in results:
+        for c in r.criteria:
+            yield {"case": r.case, "version": "long" if r.long else "short", "steps": r.steps,
+                   "simulated_time": f"{r.simulated_time:.6g}",
+                   "wall_seconds": f"{r.wall_seconds:.2f}", "criterion": c.name,
+                   "value": f"{c.value:.6g}", "bound": c.bound_text(), "passed": c.passed,
+                   "note": c.note}
+
+
+def write_results(results, out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / "results.csv.tmp"
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
+        writer.writeheader()
+        writer.writerows(_rows(results))
+    tmp.replace(out / "results.csv")
+    doc = {"machine": f"{platform.node()} {platform.machine()} {platform.processor()}".strip(),
+           "written": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+           "cases": [{"case": r.case, "version": "long" if r.long else "short",
+                      "steps": r.steps, "simulated_time": r.simulated_time,
+                      "wall_seconds": r.wall_seconds, "passed": r.passed, "error": r.error,
+                      "notes": r.notes,
+                      "criteria": [{"name": c.name, "value": c.value, "bound": c.bound_text(),
+                                    "passed": c.passed, "note": c.note} for c in r.criteria]}
+                     for r in results]}
+    tmp = out / "results.json.tmp"
+    tmp.write_text(json.dumps(doc, indent=1))
+    tmp.replace(out / "results.json")
+
+
+def write_case_files(result, out: Path) -> None:
+    """Per-step numbers and a frame of the last (good) state."""
+    record, sim = result.record, result.sim
+    if record is None or sim is None:
+        return
+    with open(out / f"{result.case}_steps.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=STEP_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(record.steps)
+    from .output import frame_values
+    from .render import Renderer, save_png
+
+    state = record.last_state
+    two_fluid = len(sim.scene.fluids) == 2
+    quantity = "kind" if two_fluid else "speed"
+    lo, hi = sim.bounds
+    renderer = Renderer(lo[:2], hi[:2], quantity=quantity,
+                        title=f"{result.case} ({'long' if result.long else 'short'})")
+    shown = np.where(state["kind"] == Kind.MIRROR, Kind.INACTIVE, state["kind"])
+    image = renderer.render(state["position"], frame_values(state, quantity), shown,
+                            time=state["time"], spacing=sim.spacing)
+    save_png(out / f"{result.case}.png", image)
+
+
+def main(cases=None, long: bool = False, out="renders/stress") -> int:
+    from .stress import Criterion, Result, run_case
+    from .stress_cases import CASES
+
+    names = list(cases or CASES)
+    unknown = [n for n in names if n not in CASES]
+    if unknown:
+        raise ValueError(f"stress case(s) {unknown} unknown; known: {sorted(CASES)}")
+    out = Path(out)
+    results = []
+    for name in names:
+        print(f"-- {name} ({'long' if long else 'short'}) ...", flush=True)
+        t0 = time.perf_counter()
+        try:
+            result = run_case(name, long)
+        except KeyboardInterrupt:
+            print("interrupted; results so far are in", out)
+            break
+        except Exception as e:   # a case that crashes is a result too, not the end of the table
+            result = Result(name, long, 0, 0.0, time.perf_counter() - t0,
+                            [Criterion("completed", 0.0, 1.0, at_least=True, note=repr(e))],
+                            error=repr(e))
+        results.append(result)
+        write_results(results, out)
+        write_case_files(result, out)
+        print(table([result]), flush=True)
+    print("\n" + table(results))
+    print(f"\nwrote {out / 'results.csv'}, {out / 'results.json'}, <case>.png, <case>_steps.csv")
+    return 0 if results and all(r.passed for r in results) else 1

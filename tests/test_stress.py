@@ -1,0 +1,79 @@
+"""Short versions of the stress cases (taichi_mps/stress_cases.py): every criterion must
+pass, except the known failures below, which must still fail (strict: a fix shows up
+here and the entry is then removed). Long versions: ``taichi-mps stress --long``."""
+
+import functools
+import json
+
+import pytest
+
+from taichi_mps import stress, stress_report
+from taichi_mps.stress_cases import CASES
+
+#: (case, criterion): why it fails today (numbers in BENCHMARKS.md, "Stress cases").
+KNOWN_FAILURES = {
+    ("hydrostatic", "ke_trend_second_half"):
+        "the spurious odd-even mode of a still column grows (tests/test_hydrostatic.py xfail)",
+    ("overlapping_start", "energy_excess"):
+        "the Eq. (4) source turns a 0.5 l0 pair into a kick of ~7 m/s (Eq. (3) does not)",
+    ("full_tank", "ke_bound"):
+        "a full tank is still for ~0.2 s, then bursts of spurious motion reach 0.13 m/s",
+    ("bubble_near_wall", "pieces_max"):
+        "gas enters the 2 l0 liquid film at the wall and the run blows up soon after",
+}
+
+
+@functools.lru_cache(maxsize=None)
+def short(name):
+    return stress.run_case(name, long=False)
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_short_case_meets_its_criteria(case):
+    result = short(case)
+    assert result.criteria, case
+    failed = [f"{c.name} = {c.value:.4g} (bound {c.bound_text()}) {c.note}"
+              for c in result.criteria if not c.passed and (case, c.name) not in KNOWN_FAILURES]
+    assert not failed, failed
+
+
+@pytest.mark.parametrize("case, criterion", list(KNOWN_FAILURES))
+def test_known_failure_still_fails(case, criterion):
+    c = short(case).criterion(criterion)
+    assert not c.passed, f"{case}: {criterion} now passes ({c.value:.4g}); remove it from KNOWN_FAILURES"
+
+
+def test_runs_beyond_a_limit_stop_naming_it():
+    viscous = short("dt_beyond_viscous")
+    assert "viscous limit" in viscous.error and viscous.steps == 0
+    courant = short("dt_beyond_courant")
+    assert "Courant number" in courant.error and "exceeds the limit 0.4" in courant.error
+    assert courant.steps > 0   # it ran until the speed made the step too large
+    # an explosion at the first step names the Courant number too, not only the escape
+    closer = short("overlapping_closer")
+    assert closer.steps == 0 and "Courant number" in closer.error
+
+
+def test_dam_break_records_the_impact():
+    result = short("dam_break")
+    peak = result.criterion("impact_peak")
+    assert 1.0 < peak.value < 20.0, peak   # rho g 2a units: an impact, not a blow-up
+    assert result.criterion("through_wall").value == 0
+
+
+def test_stress_command_writes_table_results_and_frames(tmp_path, capsys):
+    code = stress_report.main(["dt_beyond_viscous", "single_particle"], out=tmp_path)
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "single_particle" in printed and "free_fall_error" in printed
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert [c["case"] for c in doc["cases"]] == ["dt_beyond_viscous", "single_particle"]
+    rows = (tmp_path / "results.csv").read_text().splitlines()
+    assert rows[0].startswith("case,version,steps") and len(rows) > 5
+    assert (tmp_path / "single_particle.png").stat().st_size > 0
+    assert (tmp_path / "single_particle_steps.csv").read_text().count("\n") == 501
+
+
+def test_unknown_case_is_rejected():
+    with pytest.raises(ValueError, match="stress case"):
+        stress.run_case("no_such_case")
