@@ -41,6 +41,9 @@ class Criterion:
     at_least: bool = False
     note: str = ""
 
+    def __post_init__(self):
+        self.value, self.limit = float(self.value), float(self.limit)   # numpy scalars: JSON
+
     @property
     def passed(self) -> bool:
         if not math.isfinite(self.value):
