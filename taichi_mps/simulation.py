@@ -198,8 +198,10 @@ class Simulation:
         # or stalls the PPE: name the Courant limit in those messages too.
         too_fast = ""
         if courant > self.numerics.courant_limit:
+            shown = next(f"{courant:.{d}g}" for d in (3, 4, 5, 6, 17)   # never "0.4 exceeds 0.4"
+                         if float(f"{courant:.{d}g}") > self.numerics.courant_limit)
             too_fast = (
-                f"Courant number {courant:.3g} = max|u| dt / l0 (max|u| = {max_speed:.3g} m/s) "
+                f"Courant number {shown} = max|u| dt / l0 (max|u| = {max_speed:.3g} m/s) "
                 f"exceeds the limit {self.numerics.courant_limit}: reduce dt below "
                 f"{self.numerics.courant_limit * self.spacing / max(max_speed, 1e-300):.3g} s"
             )
