@@ -117,7 +117,9 @@ def hydrostatic(long: bool) -> Setup:
 def pipe_high_re(long: bool) -> Setup:
     """scenes/poiseuille.py at 4x the paper's pressure gradient: u_max = 1 m/s, Re = u_max h
     / nu = 20 (the paper's: 5). From rest the flow accelerates monotonically to the steady
-    profile, so KE <= KE_steady = rho L h u_max^2 (4/15)."""
+    profile, so KE <= KE_steady = rho L h u_max^2 (4/15), here with 10% room: the MPS
+    steady state itself holds 1.06 KE_steady (u on the axis +1%, a few more particles;
+    the u_axis bound of 5% allows 10% in KE)."""
     gradient, height, nu, rho = 2000.0, 0.2, 1.0e-2, 1000.0   # Pa/m
     length, until = (2.0, 3.0) if long else (0.6, 0.15)
     sim = _scene_sim("poiseuille.py", length=length, inlet_pressure=gradient * length)
@@ -134,7 +136,7 @@ def pipe_high_re(long: bool) -> Setup:
                           note=f"u_max = {u_max:.3g} m/s, Re = {u_max * height / nu:.0f}")]
 
     return Setup(sim, sim.steps_until(until), sample_every=50, open_axes=(0,),
-                 ke_limit=ke_steady, judge=judge, notes=f"L = {length} m, Re = 20, to t = {until} s")
+                 ke_limit=1.1 * ke_steady, judge=judge, notes=f"L = {length} m, Re = 20, to t = {until} s")
 
 
 # -- time steps at and beyond the stability limits --------------------------------------------
@@ -177,9 +179,9 @@ def _viscous_pipe(fraction: float):
 def dt_near_viscous(long: bool) -> Setup:
     sim = _viscous_pipe(0.95)
     until = 4.0 if long else 0.5
-    ke_steady = 1000.0 * 0.6 * 0.2 * 0.25**2 * 4.0 / 15.0
+    ke_steady = 1000.0 * 0.6 * 0.2 * 0.25**2 * 4.0 / 15.0   # u_max = 0.25 m/s, as pipe_high_re
     return Setup(sim, sim.steps_until(until), sample_every=5, open_axes=(0,),
-                 ke_limit=ke_steady, notes=f"dt = 0.95 x viscous limit = {sim.dt:.3g} s")
+                 ke_limit=1.1 * ke_steady, notes=f"dt = 0.95 x viscous limit = {sim.dt:.3g} s")
 
 
 def dt_beyond_viscous(long: bool) -> Setup:

@@ -32,8 +32,11 @@ def table(results) -> str:
                 f"{r.simulated_time:8.4g} {r.wall_seconds:8.1f}")
         for k, c in enumerate(r.criteria):
             prefix = head if k == 0 else " " * len(head)
+            note = c.note if len(c.note) <= 70 else c.note[:67] + "..."
+            if r.error and c.note == r.error:
+                note = ""   # the error gets its own line below
             lines.append(f"{prefix}  {c.name:22s} {c.value:10.4g} {c.bound_text():>9s}  "
-                         f"{'pass' if c.passed else 'FAIL'}")
+                         f"{'pass' if c.passed else 'FAIL'}  {note}")
         if r.error:
             lines.append(" " * len(head) + f"  stopped: {r.error}")
     return "\n".join(lines)

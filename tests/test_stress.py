@@ -49,6 +49,8 @@ def test_runs_beyond_a_limit_stop_naming_it():
     courant = short("dt_beyond_courant")
     assert "Courant number" in courant.error and "exceeds the limit 0.4" in courant.error
     assert courant.steps > 0   # it ran until the speed made the step too large
+    shown = float(courant.error.split("Courant number ")[1].split(" ")[0])
+    assert shown > 0.4, courant.error   # printed with the digits that show it is over
     # an explosion at the first step names the Courant number too, not only the escape
     closer = short("overlapping_closer")
     assert closer.steps == 0 and "Courant number" in closer.error
