@@ -77,6 +77,7 @@ class Record:
     steps: list = field(default_factory=list)     # sim.last after each step
     samples: list = field(default_factory=list)   # per sampled step: dict of numbers
     extra: dict = field(default_factory=dict)     # the case's own series
+    frames: list = field(default_factory=list)    # states a case keeps to be drawn
     error: str = ""
     last_state: dict | None = None
 

@@ -9,6 +9,7 @@ sigma = 0.01 N/m, R >= 12 l0), so they can be rerun unchanged when the model cha
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -64,6 +65,8 @@ def dam_break(long: bool) -> Setup:
         x = state["position"][fluid]
         near_wall = x[:, 0] > 3 * a
         record.extra.setdefault("runup", []).append(float(x[near_wall, 1].max()) if near_wall.any() else 0.0)
+        if not record.frames and sim.time >= 0.55:   # the overturning wave falls back
+            record.frames.append(state)
 
     def judge(sim, record):
         p = np.array(record.extra["probe_pressure"])
@@ -294,13 +297,15 @@ def single_particle(long: bool) -> Setup:
                  notes="1 fluid particle, dt = 1e-3 s")
 
 
-def full_tank(long: bool) -> Setup:
+def full_tank(long: bool, **numerics) -> Setup:
     """Water filling its tank to the lid: fluid touches the wall on every side, so the
     PPE has no free-surface row (the pressure is gauged to min 0). Pressure at the floor
-    must stay rho g H, the water still."""
+    must stay rho g H, the water still (KE under that of the whole box at 0.05 sqrt(g H))."""
     spacing, size = 0.01, 0.2
     scene = _tank(size, size, size, spacing)
-    sim = mps.Simulation(scene, dt=1e-3)
+    with warnings.catch_warnings():   # the default numerics are the case: no warning here
+        warnings.simplefilter("ignore")
+        sim = mps.Simulation(scene, dt=1e-3, **numerics)
     steps = 5000 if long else 300
     still = 0.5 * _fluid_mass(sim) * 0.05**2 * G * size
 
@@ -311,7 +316,12 @@ def full_tank(long: bool) -> Setup:
                           note="max pressure vs rho g H at the end")]
 
     return Setup(sim, steps, sample_every=20, ke_limit=still, judge=judge,
-                 notes="0.2 m box full, dt = 1e-3 s")
+                 notes=f"0.2 m box full, dt = 1e-3 s {numerics or ''}")
+
+
+def full_tank_no_surface(long: bool) -> Setup:
+    """The full tank with free-surface detection off, as the warning advises."""
+    return full_tank(long, free_surface=False)
 
 
 # -- two fluids ------------------------------------------------------------------------------------
@@ -405,6 +415,7 @@ CASES = {
     "thin_film": thin_film,
     "single_particle": single_particle,
     "full_tank": full_tank,
+    "full_tank_no_surface": full_tank_no_surface,
     "bubble_ratio_1000": bubble_ratio_1000,
     "bubble_near_wall": bubble_near_wall,
     "bubbles_merging": bubbles_merging,

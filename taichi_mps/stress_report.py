@@ -3,7 +3,8 @@
 Under ``out`` (default renders/stress/): ``results.csv`` (a row per case and criterion)
 and ``results.json``, both rewritten after every case so that a case that fails or
 is interrupted never loses the ones before it; ``<case>_steps.csv`` (per-step numbers)
-and ``<case>.png`` (the last state, or the last good one of a failed run).
+and ``<case>.png`` (the last state, or the last good one of a failed run; a case may
+keep more, e.g. ``dam_break_t0.550.png``).
 """
 
 from __future__ import annotations
@@ -25,10 +26,10 @@ STEP_COLUMNS = ["t", "step", "kinetic_energy", "max_speed", "courant", "ppe_iter
 
 
 def table(results) -> str:
-    lines = [f"{'case':20s} {'ver':5s} {'steps':>6s} {'t [s]':>8s} {'wall [s]':>8s}  "
+    lines = [f"{'case':24s} {'ver':5s} {'steps':>6s} {'t [s]':>8s} {'wall [s]':>8s}  "
              f"{'criterion':22s} {'value':>10s} {'bound':>9s}  result"]
     for r in results:
-        head = (f"{r.case:20s} {'long' if r.long else 'short':5s} {r.steps:6d} "
+        head = (f"{r.case:24s} {'long' if r.long else 'short':5s} {r.steps:6d} "
                 f"{r.simulated_time:8.4g} {r.wall_seconds:8.1f}")
         for k, c in enumerate(r.criteria):
             prefix = head if k == 0 else " " * len(head)
@@ -86,16 +87,16 @@ def write_case_files(result, out: Path) -> None:
     from .output import frame_values
     from .render import Renderer, save_png
 
-    state = record.last_state
-    two_fluid = len(sim.scene.fluids) == 2
-    quantity = "kind" if two_fluid else "speed"
+    quantity = "kind" if len(sim.scene.fluids) == 2 else "speed"
     lo, hi = sim.bounds
     renderer = Renderer(lo[:2], hi[:2], quantity=quantity,
                         title=f"{result.case} ({'long' if result.long else 'short'})")
-    shown = np.where(state["kind"] == Kind.MIRROR, Kind.INACTIVE, state["kind"])
-    image = renderer.render(state["position"], frame_values(state, quantity), shown,
-                            time=state["time"], spacing=sim.spacing)
-    save_png(out / f"{result.case}.png", image)
+    named = [(f"{result.case}_t{s['time']:.3f}.png", s) for s in record.frames]
+    for name, state in named + [(f"{result.case}.png", record.last_state)]:
+        shown = np.where(state["kind"] == Kind.MIRROR, Kind.INACTIVE, state["kind"])
+        image = renderer.render(state["position"], frame_values(state, quantity), shown,
+                                time=state["time"], spacing=sim.spacing)
+        save_png(out / name, image)
 
 
 def main(cases=None, long: bool = False, out="renders/stress") -> int:

@@ -76,6 +76,14 @@ def test_stress_command_writes_table_results_and_frames(tmp_path, capsys):
     assert (tmp_path / "single_particle_steps.csv").read_text().count("\n") == 501
 
 
+def test_a_full_tank_with_free_surface_detection_warns():
+    import taichi_mps as mps
+    from taichi_mps.stress_cases import _tank
+
+    with pytest.warns(UserWarning, match="pass free_surface=False"):
+        mps.Simulation(_tank(0.1, 0.1, 0.1, 0.01), dt=1e-3)
+
+
 def test_unknown_case_is_rejected():
     with pytest.raises(ValueError, match="stress case"):
         stress.run_case("no_such_case")
