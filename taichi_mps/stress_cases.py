@@ -309,19 +309,26 @@ def full_tank(long: bool, **numerics) -> Setup:
     steps = 5000 if long else 300
     still = 0.5 * _fluid_mass(sim) * 0.05**2 * G * size
 
-    def judge(sim, record):
-        state = record.last_state
-        p = state["pressure"][state["kind"] == Kind.FLUID]
-        return [Criterion("p_max_error", abs(float(p.max()) / (1000.0 * G * size) - 1.0), 0.1,
-                          note="max pressure vs rho g H at the end")]
+    def sampler(sim, state, record):
+        if sim.step_count > 0:
+            p = state["pressure"][state["kind"] == Kind.FLUID]
+            record.extra.setdefault("p_max", []).append(float(p.max()))
 
-    return Setup(sim, steps, sample_every=20, ke_limit=still, judge=judge,
+    def judge(sim, record):
+        p_max = np.array(record.extra["p_max"])
+        return [Criterion("p_max_error", abs(p_max[-1] / (1000.0 * G * size) - 1.0), 0.1,
+                          note="max pressure vs rho g H at the end"),
+                Criterion("zero_pressure_samples", int(np.sum(p_max == 0.0)), 0,
+                          note=f"sampled steps with p = 0 everywhere, of {len(p_max)}")]
+
+    return Setup(sim, steps, sample_every=5, ke_limit=still, sampler=sampler, judge=judge,
                  notes=f"0.2 m box full, dt = 1e-3 s {numerics or ''}")
 
 
 def full_tank_no_surface(long: bool) -> Setup:
-    """The full tank with free-surface detection off, as the warning advises."""
-    return full_tank(long, free_surface=False)
+    """The full tank with the numerics the Simulation's warning advises: no free-surface
+    detection and no negative-pressure clip (a pipe's settings)."""
+    return full_tank(long, free_surface=False, clip_negative_pressure=False)
 
 
 # -- two fluids ------------------------------------------------------------------------------------
