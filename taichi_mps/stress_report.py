@@ -1,10 +1,10 @@
 """``taichi-mps stress``: run stress cases, print a table, write results and frames.
 
-Under ``out`` (default renders/stress/): ``results.csv`` (a row per case and criterion)
-and ``results.json``, both rewritten after every case so that a case that fails or
-is interrupted never loses the ones before it; ``<case>_steps.csv`` (per-step numbers)
-and ``<case>.png`` (the last state, or the last good one of a failed run; a case may
-keep more, e.g. ``dam_break_t0.550.png``).
+Under ``out`` (default renders/stress/): ``results.csv`` (a row per case and criterion),
+``results.json`` and ``results.md`` (a Markdown table), all rewritten after every case
+so that a case that fails or is interrupted never loses the ones before it;
+``<case>_steps.csv`` (per-step numbers) and ``<case>.png`` (the last state, or the last
+good one of a failed run; a case may keep more, e.g. ``dam_break_t0.550.png``).
 """
 
 from __future__ import annotations
@@ -73,6 +73,19 @@ def write_results(results, out: Path) -> None:
     tmp = out / "results.json.tmp"
     tmp.write_text(json.dumps(doc, indent=1))
     tmp.replace(out / "results.json")
+    (out / "results.md").write_text(markdown(results))
+
+
+def markdown(results) -> str:
+    """One row per case: steps, simulated and wall time, every criterion as value (bound)."""
+    lines = ["| case | steps | t [s] | wall [s] | criteria: value (bound), FAIL marked |",
+             "|---|---|---|---|---|"]
+    for r in results:
+        crit = "; ".join(f"{'**FAIL** ' if not c.passed else ''}{c.name} {c.value:.3g} "
+                         f"({c.bound_text()})" for c in r.criteria)
+        lines.append(f"| {r.case} | {r.steps} | {r.simulated_time:.4g} | {r.wall_seconds:.1f} "
+                     f"| {crit} |")
+    return "\n".join(lines) + "\n"
 
 
 def write_case_files(result, out: Path) -> None:
@@ -126,5 +139,5 @@ def main(cases=None, long: bool = False, out="renders/stress") -> int:
         write_case_files(result, out)
         print(table([result]), flush=True)
     print("\n" + table(results))
-    print(f"\nwrote {out / 'results.csv'}, {out / 'results.json'}, <case>.png, <case>_steps.csv")
+    print(f"\nwrote {out / 'results.csv'}, results.json, results.md, <case>.png, <case>_steps.csv")
     return 0 if results and all(r.passed for r in results) else 1

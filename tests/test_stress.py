@@ -74,6 +74,7 @@ def test_stress_command_writes_table_results_and_frames(tmp_path, capsys):
     assert [c["case"] for c in doc["cases"]] == ["dt_beyond_viscous", "single_particle"]
     rows = (tmp_path / "results.csv").read_text().splitlines()
     assert rows[0].startswith("case,version,steps") and len(rows) > 5
+    assert "| single_particle | 500 |" in (tmp_path / "results.md").read_text()
     assert (tmp_path / "single_particle.png").stat().st_size > 0
     assert (tmp_path / "single_particle_steps.csv").read_text().count("\n") == 501
 
