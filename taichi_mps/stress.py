@@ -63,7 +63,7 @@ class Setup:
     steps: int
     sample_every: int = 10
     open_axes: tuple = ()            # axes without walls (a pipe's flow direction)
-    energy_floor: float = 1.0        # J (per m of depth in 2D): allowance on top of the released PE
+    energy_floor: float | None = None  # J (per m of depth in 2D): room on top of the released PE
     ke_limit: float | None = None    # a fixed KE bound instead of the released PE
     expect_error: tuple = ()         # words the error must contain (a run beyond a limit)
     build_error: Exception | None = None
@@ -110,7 +110,6 @@ class Runner:
         sim = self.sim
         self.density = sim.particles.density.to_numpy()[: sim.particles.count[None]]
         self.gravity = np.asarray(sim.scene.gravity, dtype=float)
-        self.pe0 = None
 
     def sample(self):
         sim, s = self.sim, self.sim.state()
@@ -118,8 +117,6 @@ class Runner:
         if len(self.density) != n:   # inflow particles appear: take densities afresh
             self.density = sim.particles.density.to_numpy()[:n]
         pe = potential_energy(s, self.density, self.gravity, sim.spacing)
-        if self.pe0 is None:
-            self.pe0 = pe
         fluid = s["kind"] == Kind.FLUID
         row = {
             "t": sim.time, "step": sim.step_count, "potential_energy": pe,
@@ -146,7 +143,7 @@ class Runner:
             self.record.error = str(e)
             good = dict(e.last_good)
             good["number_density"] = np.zeros(len(good["kind"]))
-            good["time"] = e.time
+            good["time"] = e.time - self.sim.dt   # the state before the failing step
             self.record.last_state = good
         return self.record
 
@@ -231,6 +228,8 @@ def run_case(name: str, long: bool = False) -> Result:
         crit = [Criterion("stops_naming_limit", 1.0 if named else 0.0, 1.0, at_least=True,
                           note=message)]
         return Result(name, long, 0, 0.0, time.perf_counter() - t0, crit, message, setup.notes)
+    if not setup.expect_error and setup.ke_limit is None and not (setup.energy_floor or 0) > 0:
+        raise ValueError(f"stress case {name!r} states no energy bound (ke_limit or energy_floor > 0)")
     record = Runner(setup).run()
     sim = setup.sim
     if setup.expect_error:
