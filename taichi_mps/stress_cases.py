@@ -47,6 +47,17 @@ def _tank(width, height, fill_height, spacing, fill_width=None):
     return scene
 
 
+def _peaks(t, values, separation: float, count: int) -> list:
+    """Indices of the ``count`` highest values at least ``separation`` apart in t."""
+    chosen = []
+    for k in np.argsort(values)[::-1]:
+        if all(abs(t[k] - t[j]) >= separation for j in chosen):
+            chosen.append(int(k))
+        if len(chosen) == count:
+            break
+    return chosen
+
+
 # -- dam break: impact on the far wall and overturning -------------------------------------
 def dam_break(long: bool) -> Setup:
     """Koshizuka & Oka's column (a = 0.146 m) hits the far wall, runs up it and
@@ -71,10 +82,11 @@ def dam_break(long: bool) -> Setup:
     def judge(sim, record):
         p = np.array(record.extra["probe_pressure"])
         t = np.array(record.extra["probe_t"])
-        k = int(np.argmax(p))
+        peaks = _peaks(t, p, separation=0.05, count=3)
+        listed = ", ".join(f"{p[k]:.0f} Pa at {t[k]:.3f} s" for k in peaks)
         return [
-            Criterion("impact_peak", float(p[k] / scale), 0.5, at_least=True,
-                      note=f"peak {p[k]:.0f} Pa at t = {t[k]:.3f} s, / rho g 2a = {scale:.0f} Pa"),
+            Criterion("impact_peak", float(p[peaks[0]] / scale), 0.5, at_least=True,
+                      note=f"peaks {listed}; / rho g 2a = {scale:.0f} Pa"),
             Criterion("runup", max(record.extra["runup"]) / a, 1.0, at_least=True,
                       note="highest fluid within a of the far wall, / a"),
         ]

@@ -3,8 +3,9 @@
 Under ``out`` (default renders/stress/): ``results.csv`` (a row per case and criterion),
 ``results.json`` and ``results.md`` (a Markdown table), all rewritten after every case
 so that a case that fails or is interrupted never loses the ones before it;
-``<case>_steps.csv`` (per-step numbers) and ``<case>.png`` (the last state, or the last
-good one of a failed run; a case may keep more, e.g. ``dam_break_t0.550.png``).
+``<case>_steps.csv`` (per-step numbers), ``<case>_series.csv`` (the case's own samples,
+e.g. the dam break's wall probe) and ``<case>.png`` (the last state, or the last good
+one of a failed run; a case may keep more, e.g. ``dam_break_t0.550.png``).
 """
 
 from __future__ import annotations
@@ -97,6 +98,12 @@ def write_case_files(result, out: Path) -> None:
         writer = csv.DictWriter(f, fieldnames=STEP_COLUMNS, extrasaction="ignore")
         writer.writeheader()
         writer.writerows(record.steps)
+    lengths = {len(v) for v in record.extra.values()}
+    if len(lengths) == 1:   # the case's own series, one row per sample (the probe, ...)
+        with open(out / f"{result.case}_series.csv", "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(list(record.extra))
+            writer.writerows(zip(*record.extra.values(), strict=True))
     from .output import frame_values
     from .render import Renderer, save_png
 

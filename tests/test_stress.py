@@ -76,6 +76,7 @@ def test_stress_command_writes_table_results_and_frames(tmp_path, capsys):
     assert rows[0].startswith("case,version,steps") and len(rows) > 5
     assert "| single_particle | 500 |" in (tmp_path / "results.md").read_text()
     assert (tmp_path / "single_particle.png").stat().st_size > 0
+    assert (tmp_path / "single_particle_series.csv").read_text().startswith("y\n")
     assert (tmp_path / "single_particle_steps.csv").read_text().count("\n") == 501
 
 
