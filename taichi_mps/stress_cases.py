@@ -1,9 +1,10 @@
 """The stress cases, each defined once: ``CASES[name](long) -> stress.Setup``.
 
 ``long=False`` is the short version (tests/test_stress.py, seconds); ``long=True`` the
-one ``taichi-mps stress --long`` runs (minutes). Physics parameters are the project's
-defaults; the two-fluid cases use the model where it currently works (nu_l = 1e-4 m^2/s,
-sigma = 0.01 N/m, R >= 12 l0), so they can be rerun unchanged when the model changes.
+one ``taichi-mps stress --long`` runs (minutes). Numerics are the project's defaults
+unless a case says otherwise (then its name says so: ``_mixed``, ``_no_surface``); the
+two-fluid cases use the model where it currently works (nu_l = 1e-4 m^2/s, sigma = 0.01
+N/m, R >= 12 l0), so they can be rerun unchanged when the model changes.
 """
 
 from __future__ import annotations
@@ -38,11 +39,11 @@ def _fluid_mass(sim) -> float:
     return float(rho[kind == Kind.FLUID].sum() * sim.spacing**sim.dim)
 
 
-def _tank(width, height, fill_height, spacing, fill_width=None):
+def _tank(width, height, fill_height, spacing):
     water = mps.Fluid("water", **WATER)
     scene = mps.Scene(dim=2, spacing=spacing)
     scene.tank((0.0, 0.0), (width, height))
-    scene.block(water, (0.0, 0.0), (fill_width or width, fill_height))
+    scene.block(water, (0.0, 0.0), (width, fill_height))
     scene.gravity = (0.0, -G)
     return scene
 
@@ -76,7 +77,7 @@ def dam_break(long: bool) -> Setup:
         x = state["position"][fluid]
         near_wall = x[:, 0] > 3 * a
         record.extra.setdefault("runup", []).append(float(x[near_wall, 1].max()) if near_wall.any() else 0.0)
-        if not record.frames and sim.time >= 0.55:   # the overturning wave falls back
+        if not record.frames and sim.time >= 0.55:   # a frame of the jet overturning at the wall
             record.frames.append(state)
 
     def judge(sim, record):
@@ -162,7 +163,7 @@ def _courant_dam(courant: float, long: bool):
 
 def dt_near_courant(long: bool) -> Setup:
     """dt at 0.6 of the Courant limit against the Ritter speed bound: the run's own
-    Courant number peaks close to (but under) the 0.4 limit at impact."""
+    Courant number peaks at impact, at 0.26-0.30 (measured), under the 0.4 limit."""
     sim = _courant_dam(0.6 * Numerics().courant_limit, long)
     until = 1.0 if long else 0.4
 
@@ -192,6 +193,7 @@ def _viscous_pipe(fraction: float):
 
 
 def dt_near_viscous(long: bool) -> Setup:
+    """The pipe at 0.95x the viscous limit must run within its steady-flow KE bound."""
     sim = _viscous_pipe(0.95)
     until = 4.0 if long else 0.5
     ke_steady = 1000.0 * 0.6 * 0.2 * 0.25**2 * 4.0 / 15.0   # u_max = 0.25 m/s, as pipe_high_re
@@ -200,6 +202,7 @@ def dt_near_viscous(long: bool) -> Setup:
 
 
 def dt_beyond_viscous(long: bool) -> Setup:
+    """At 1.05x the viscous limit the Simulation must refuse to build, naming the limit."""
     try:
         _viscous_pipe(1.05)
     except ValueError as e:
