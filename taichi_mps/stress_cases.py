@@ -1,4 +1,5 @@
-"""The stress cases, each defined once: ``CASES[name](long) -> stress.Setup``.
+"""The stress cases, each defined once: ``CASES[name](long) -> stress.Setup`` (the
+two-fluid ones in stress_bubbles.py).
 
 ``long=False`` is the short version (tests/test_stress.py, seconds); ``long=True`` the
 one ``taichi-mps stress --long`` runs (minutes). Numerics are the project's defaults
@@ -16,11 +17,11 @@ import numpy as np
 
 import taichi_mps as mps
 
-from . import validation_bubbles as vb
 from .numerics import Numerics
 from .particles import Kind
 from .probes import interpolate
 from .stress import Criterion, Setup
+from .stress_bubbles import TWO_FLUID_CASES
 
 G = 9.81
 WATER = dict(density=1000.0, kinematic_viscosity=1.0e-6)
@@ -346,83 +347,6 @@ def full_tank_no_surface(long: bool) -> Setup:
     return full_tank(long, free_surface=False, clip_negative_pressure=False)
 
 
-# -- two fluids ------------------------------------------------------------------------------------
-LIQUID = dict(density=71.25, kinematic_viscosity=1.0e-4, surface_tension=0.01)
-GAS_VISCOSITY = 1.44e-5
-BUBBLE_SPACING = 1.0e-4
-BUBBLE_DT = 1.0e-5
-
-
-def _bubbles(centres, radius, width, gas_density=1.25, height=None):
-    """Bubbles of ``radius`` in a liquid column ``width`` wide, free surface on top."""
-    l0 = BUBBLE_SPACING
-    height = height or width
-    liquid = mps.Fluid("liquid", **LIQUID)
-    gas = mps.Fluid("gas", density=gas_density, kinematic_viscosity=GAS_VISCOSITY)
-    scene = mps.Scene(dim=2, spacing=l0)
-    scene.tank((0.0, 0.0), (width, height + 4 * l0))
-    scene.block(liquid, (0.0, 0.0), (width, height))
-    for c in centres:
-        scene.bubble(gas, center=c, radius=radius)
-    scene.gravity = (0.0, -G)
-    sim = mps.Simulation(scene, dt=BUBBLE_DT, source_term="mixed")
-    return sim, liquid
-
-
-def _bubble_setup(sim, radius, count, steps, notes, pieces_end=None) -> Setup:
-    """Energy floor: the surface energy of the initial interfaces (sigma 2 pi R each)."""
-    v0 = vb.gas_volume(sim.state(), sim.lattice.n0, sim.spacing)
-
-    def sampler(sim, state, record):
-        if sim.step_count == 0:
-            return
-        record.extra.setdefault("gas_volume", []).append(vb.gas_volume(state, sim.lattice.n0, sim.spacing))
-        record.extra.setdefault("pieces", []).append(vb.gas_pieces(state, sim.spacing))
-
-    def judge(sim, record):
-        volume = np.array(record.extra.get("gas_volume", [v0]))
-        pieces = record.extra.get("pieces", [count])
-        crit = [Criterion("gas_volume", float(np.abs(volume / v0 - 1.0).max()), 0.03,
-                          note="max |V/V0 - 1| (V from n0 / n_i)")]
-        if pieces_end is not None:
-            crit.append(Criterion("pieces_end", float(pieces[-1]), float(pieces_end),
-                                  note=f"gas pieces at the end (start {count})"))
-        else:
-            crit.append(Criterion("pieces_max", float(max(pieces)), float(count),
-                                  note="gas pieces, max over the run"))
-        return crit
-
-    floor = count * LIQUID["surface_tension"] * 2 * math.pi * radius
-    return Setup(sim, steps, sample_every=20, energy_floor=floor, sampler=sampler, judge=judge,
-                 notes=notes)
-
-
-def bubble_ratio_1000(long: bool) -> Setup:
-    """A rising bubble (R = 15 l0) with gas 1000x lighter than the liquid."""
-    radius, width = 15 * BUBBLE_SPACING, 0.006
-    sim, liquid = _bubbles([(0.5 * width, 0.0025)], radius, width,
-                           gas_density=LIQUID["density"] / 1000.0)
-    return _bubble_setup(sim, radius, 1, 3000 if long else 100, "rho_l / rho_g = 1000, R = 15 l0")
-
-
-def bubble_near_wall(long: bool) -> Setup:
-    """A rising bubble (R = 15 l0) two spacings from the left wall."""
-    radius, width = 15 * BUBBLE_SPACING, 0.006
-    sim, _ = _bubbles([(radius + 2 * BUBBLE_SPACING, 0.0025)], radius, width)
-    return _bubble_setup(sim, radius, 1, 3000 if long else 200, "gap 2 l0 to the wall, R = 15 l0")
-
-
-def bubbles_merging(long: bool) -> Setup:
-    """Two bubbles (R = 12 l0) side by side, one liquid row between them: the film must
-    drain and the bubbles merge into one, keeping their volume."""
-    radius, width = 12 * BUBBLE_SPACING, 0.007
-    gap = 2 * BUBBLE_SPACING   # centre distance 2R + gap: one liquid site between
-    x0 = 0.5 * width - radius - 0.5 * gap
-    sim, _ = _bubbles([(x0, 0.0025), (width - x0, 0.0025)], radius, width)
-    return _bubble_setup(sim, radius, 2, 3000 if long else 150, "R = 12 l0, one row apart",
-                         pieces_end=1)
-
-
 CASES = {
     "dam_break": dam_break,
     "hydrostatic": hydrostatic,
@@ -438,7 +362,5 @@ CASES = {
     "single_particle": single_particle,
     "full_tank": full_tank,
     "full_tank_no_surface": full_tank_no_surface,
-    "bubble_ratio_1000": bubble_ratio_1000,
-    "bubble_near_wall": bubble_near_wall,
-    "bubbles_merging": bubbles_merging,
+    **TWO_FLUID_CASES,
 }
