@@ -20,6 +20,8 @@ from .runtime import REAL, serial_light_loops
 class ExplicitStage:
     def __init__(self, particles, neighbors, effects):
         self.p, self.nb, self.effects = particles, neighbors, list(effects)
+        # effects with an acceleration; the others (surface tension) only run passes
+        self.forces = [e for e in self.effects if hasattr(e, "acceleration")]
         self.passes = max([len(getattr(e, "passes", ())) for e in self.effects], default=0)
         cap, dim = particles.capacity, particles.dim
         self.velocity_star = ti.Vector.field(dim, REAL, cap)
@@ -35,11 +37,11 @@ class ExplicitStage:
             for i in range(p.count[None]):
                 for e in ti.static([e for e in self.effects if len(getattr(e, "passes", ())) > k]):
                     e.passes[k](i)
-        if ti.static(len(self.effects) > 0):
+        if ti.static(len(self.forces) > 0):
             for i in range(p.count[None]):
                 if p.kind[i] == Kind.FLUID:
                     a = ti.Vector.zero(REAL, p.dim)
-                    for e in ti.static(self.effects):
+                    for e in ti.static(self.forces):
                         a += e.acceleration(i)
                     self.velocity_star[i] = p.velocity[i] + dt * a
         ti.loop_config(serialize=ti.static(serial_light_loops()))
@@ -48,7 +50,7 @@ class ExplicitStage:
             self.backup_velocity[i] = p.velocity[i]
             self.backup_pressure[i] = p.pressure[i]
             if p.kind[i] == Kind.FLUID:
-                if ti.static(len(self.effects) > 0):
+                if ti.static(len(self.forces) > 0):
                     p.velocity[i] = self.velocity_star[i]
                 p.position[i] += dt * p.velocity[i]
                 self.nb.track_displacement(i)

@@ -106,6 +106,15 @@ def test_curvature_of_a_lattice_circle():
     assert band.sum() > 100
     mean = np.sum(kappa[band] * g[band]) / np.sum(g[band])
     assert mean * 1.5e-3 == pytest.approx(1.0, abs=0.10)
+    # The jump the liquid sees: sigma times the smoothed curvature, whose lattice noise
+    # (+-24% per particle before smoothing) is down to +-0.3% (measured)
+    jump = sim.poisson.coupling.jump.to_numpy()[:n]
+    liquid_band = jump != 0.0
+    assert liquid_band.sum() > 100
+    smoothed = st.smoothed_curvature.to_numpy()[:n][liquid_band]
+    assert np.all(smoothed * 0.01 == pytest.approx(jump[liquid_band]))
+    ratio = jump[liquid_band] / (0.01 / 1.5e-3)
+    assert abs(ratio.mean() - 1.0) < 0.02 and ratio.std() < 0.02
 
 
 def test_resting_bubble_without_forces_stays_at_rest():
@@ -130,6 +139,27 @@ def test_laplace_jump_at_two_resolutions():
         r = vb.laplace(cells=cells, steps=400)
         assert abs(r["error"]) < 0.05, r
         assert r["max_speed_over_capillary"] < 0.01, r
+
+
+def test_resting_bubble_in_a_thin_liquid_stays_at_rest():
+    """The paper's thinnest liquid (nu = 5.75e-6 m^2/s, the ellipsoidal case's): a resting
+    bubble of R = 15 l0 over 0.008 s keeps its jump and stays at rest within 8 l0 of its
+    interface (measured: 1.3 mm/s; a surface force on u* instead of the jump reached
+    0.98 m/s there and broke the bubble into 10 pieces). The fastest particles of the
+    scene (2.3 cm/s) are in the free surface's top row, 22 l0 away: the single-phase
+    min-form noise of issue 5."""
+    thin = mps.Fluid("liquid", density=71.25, kinematic_viscosity=5.75e-6, surface_tension=0.01)
+    sim = mps.Simulation(bubble_scene(liquid=thin), dt=1e-5, source_term="mixed")
+    sim.advance(800)
+    s = sim.state()
+    is_gas, fluid = vb.gas_state(s)
+    r = np.linalg.norm(s["position"] - [0.003, 0.0027], axis=1)
+    near = fluid & (np.abs(r - 1.5e-3) < 8 * L0)
+    assert np.linalg.norm(s["velocity"][near], axis=1).max() < 0.01
+    assert vb.gas_pieces(s, L0) == 1
+    jump = s["pressure"][is_gas & (r < 1.2e-3)].mean() \
+        - s["pressure"][fluid & ~is_gas & (r > 1.9e-3) & (r < 2.3e-3)].mean()
+    assert jump == pytest.approx(0.01 / 1.5e-3, rel=0.05)
 
 
 def test_coarse_bubble_rises_in_one_piece():

@@ -1,31 +1,36 @@
-"""Surface tension, the paper's F_sigma in Eq. (1): a continuum surface force
-(Brackbill, Kothe & Zemach 1992, J. Comput. Phys. 100:335) on the liquid, in the
-balanced-force form (Francois et al. 2006, J. Comput. Phys. 213:141).
+"""Surface tension, the paper's F_sigma in Eq. (1), imposed as the Laplace pressure jump
+p_gas - p_liquid = sigma kappa across the interface, in the liquid's pressure solve:
+the jump condition of the ghost-fluid method (Kang, Fedkiw & Liu 2000, J. Sci. Comput.
+15:315), in the paper's two-solve frame (pressure/two_fluid.py).
 
-Three preparatory passes of the explicit kernel, then the force:
+A liquid particle i sees each gas particle j at p_j - J_i, J_i = sigma kappa~_i: in its
+PPE row (the gas columns move to the right-hand side at that value) and in its pressure
+gradient. A resting bubble is then at rest when the gas sits J above the liquid, which
+is what the liquid's solve produces. The force is not a body force on u*: a continuum
+surface force (sigma kappa G_i[colour] on u*, balanced-force, with the same kernel as
+the pressure gradient) left a liquid particle that had strayed into the gas with the
+gas's pressure, and so with the whole unbalanced sigma kappa G_i[c], which pulled it
+deeper: in liquids thinner than nu = 5e-5 m^2/s such particles grew into jets that broke
+a resting bubble within 0.01-0.02 s, even with the exact curvature. With the jump, a
+stray particle feels no pull, and with the exact curvature a resting bubble in the
+paper's thin liquid (nu = 5.75e-6) stays at rest (BENCHMARKS.md).
 
-1. Colour c = 1 on the gas, 0 on the liquid; smoothed c~_i = (c_i + sum_j c_j w) /
-   (1 + sum_j w) over the fluid neighbours (re = re_laplacian). Also the number density
-   of i over its own fluid and the walls, n~_i, for the exponent of Eq. (8).
-2. Normal n_i = g_i / |g_i|, g_i the MPS gradient of c~ (d/n0 sum (c~_j - c~_i) r w /
-   r^2), where |g_i| l0 > 0.02 (the colour changes by 2% over a spacing): a band of
-   about re on both sides of the interface, n pointing from liquid to gas.
+kappa comes from a smoothed colour (c = 1 on the gas, 0 on the liquid), in passes of
+the explicit kernel at the step's start positions (re = re_laplacian):
+
+1. Colour smoothed COLOUR_SMOOTHING times, c~_i = (c_i + sum_j c_j w) / (1 + sum_j w)
+   over the fluid neighbours.
+2. Normal n_i = g_i / |g_i|, g_i the MPS gradient of c~, where |g_i| l0 > 0.02: a band
+   about the interface, n pointing from liquid to gas.
 3. Curvature kappa_i = -(d - 1) sum_j (n_j - n_i).r_ij w / r^2 / sum_j (1 - (e_ij.n_i)^2) w
    over the band neighbours: normalised by the tangential moment of the neighbours
-   present, it is 1/R on a circle (2/R on a sphere) though only the band has normals.
-4. Force on liquid particle i: kappa~_i, the |g| w - weighted mean of kappa over the
-   band around i (smoothing the lattice noise of the normals: one-particle curvatures
-   scatter by ~50% on a lattice circle of R = 15 l0, the smoothed ones by ~35%), times
-   sigma times G_i[c], where G_i is exactly the pressure-gradient operator of i
-   (pressure/gradient.py: Eq. (8)'s weight, the gas neighbours with their pair factor)
-   applied to the sharp colour. A pressure field p = const + sigma kappa c then cancels
-   the force particle by particle: that is what keeps a resting bubble at rest. A CSF
-   whose colour gradient used another kernel than the pressure gradient drove 0.5-1 m/s
-   of spurious flow around a 1.5 mm bubble within 0.004 s, with the exact curvature.
+   present, it is 1/R on a circle (2/R on a sphere).
+4. kappa~: the |g| w - weighted mean of kappa over the band, CURVATURE_SMOOTHING times.
 
-The force acts on the liquid only, as in the paper (F_{xi=1,sigma}): the gas's gradient
-sums its own fluid only, so a uniform gas pressure leaves it at rest. Built only when the
-scene has two fluids and one of them has sigma > 0.
+The lattice's staircase is the curvature's noise: on a lattice circle of R = 15 l0 the
+liquid band's kappa R scatters by +-0.34 with one smoothing of each, +-0.13 with these
+defaults (+-0.18 with a 0.1 l0 random jitter of the lattice); the mean is 0.97-0.98.
+Built only when the scene has two fluids and one of them has sigma > 0.
 """
 
 import taichi as ti
@@ -34,7 +39,9 @@ from ..operators import weight
 from ..particles import Kind
 from ..runtime import REAL
 
-NORMAL_THRESHOLD = 0.02   # |grad c~| l0 below which a particle has no normal
+NORMAL_THRESHOLD = 0.02    # |grad c~| l0 below which a particle has no normal
+COLOUR_SMOOTHING = 2       # Shepard passes over the colour
+CURVATURE_SMOOTHING = 16   # |g|-weighted passes over the curvature
 
 
 @ti.data_oriented
@@ -48,12 +55,21 @@ class SurfaceTension:
         self.re = lattice.re_lap
         self.coefficient = particles.dim / lattice.n0_lap
         cap, dim = particles.capacity, particles.dim
-        self.smooth_colour = ti.field(REAL, cap)
-        self.exponent = ti.field(REAL, cap)          # m_i of Eq. (8) at the step's start
         self.gradient_norm = ti.field(REAL, cap)     # |g_i|, 0 off the band
         self.normal = ti.Vector.field(dim, REAL, cap)
-        self.curvature = ti.field(REAL, cap)
-        self.passes = (self._colour_pass, self._normal_pass, self._curvature_pass)
+        self.curvature = ti.field(REAL, cap)         # before smoothing
+        # Each smoothing pass reads the last pass's field: chains through two fields.
+        colour = [None] + [ti.field(REAL, cap) for _ in range(min(COLOUR_SMOOTHING, 2))]
+        colour_chain = [colour[0]] + [colour[1 + k % 2] for k in range(COLOUR_SMOOTHING)]
+        kappa = [self.curvature] + [ti.field(REAL, cap) for _ in range(2)]
+        kappa_chain = [kappa[0]] + [kappa[1 + k % 2] for k in range(CURVATURE_SMOOTHING)]
+        self.smooth_colour, self.smoothed_curvature = colour_chain[-1], kappa_chain[-1]
+        self.passes = (
+            *[self._colour_pass(a, b) for a, b in zip(colour_chain[:-1], colour_chain[1:], strict=True)],
+            self._normal_pass, self._curvature_pass,
+            *[self._smoothing_pass(a, b) for a, b in zip(kappa_chain[:-1], kappa_chain[1:], strict=True)],
+            self._jump_pass)
+        coupling.enable_jump()
 
     @staticmethod
     def wanted(scene) -> bool:
@@ -64,25 +80,36 @@ class SurfaceTension:
     def _colour(self, j):
         return ti.cast(self.p.fluid[j] == self.gas, REAL)
 
-    # -- pass 1: smoothed colour and n~ ----------------------------------------------
-    @ti.func
-    def _colour_pair(self, i, j, rij, r, acc: ti.template()):
-        # acc = [sum c_j w, sum w, n~]
-        kind = self.p.kind[j]
-        if kind == Kind.FLUID:
-            w = weight(r, self.re)
-            acc[0] += self._colour(j) * w
-            acc[1] += w
-        if kind != Kind.INACTIVE and not self.coupling.is_foreign(i, j):
-            acc[2] += weight(r, self.lat.re_n)
+    # -- pass 1: smoothed colour -------------------------------------------------------
+    def _colour_pass(self, source, target):
+        """A Shepard pass from ``source`` (None: the sharp colour) into ``target``."""
+        sharp = source is None
+        source = target if sharp else source
 
-    @ti.func
-    def _colour_pass(self, i):
-        if self.p.kind[i] == Kind.FLUID:
-            acc = ti.Vector.zero(REAL, 3)
-            self.nb.for_each(i, self.re, self._colour_pair, acc)
-            self.smooth_colour[i] = (self._colour(i) + acc[0]) / (1.0 + acc[1])
-            self.exponent[i] = ti.min(acc[2] / self.coupling.n_bar, 1.0)
+        @ti.func
+        def value(j):
+            v = 0.0
+            if ti.static(sharp):
+                v = self._colour(j)
+            else:
+                v = source[j]
+            return v
+
+        @ti.func
+        def pair(i, j, rij, r, acc: ti.template()):
+            if self.p.kind[j] == Kind.FLUID:
+                w = weight(r, self.re)
+                acc[0] += value(j) * w
+                acc[1] += w
+
+        @ti.func
+        def run(i):
+            if self.p.kind[i] == Kind.FLUID:
+                acc = ti.Vector.zero(REAL, 2)
+                self.nb.for_each(i, self.re, pair, acc)
+                target[i] = (value(i) + acc[0]) / (1.0 + acc[1])
+
+        return run
 
     # -- pass 2: normals ---------------------------------------------------------------
     @ti.func
@@ -124,32 +151,31 @@ class SurfaceTension:
                 kappa = -(self.p.dim - 1) * acc[0] / acc[1]
         self.curvature[i] = kappa
 
-    # -- the force ---------------------------------------------------------------------
-    @ti.func
-    def _force_pair(self, i, j, rij, r, acc: ti.template()):
-        # acc = [G_i[c] (dim), sum kappa |g| w, sum |g| w]
-        if self.p.kind[j] == Kind.FLUID:
-            dc = (self._colour(j) - self._colour(i)) * self.coupling.pair_factor(i, j)
-            g = dc * self.coupling.gradient_weight(r, self.exponent[i]) / (r * r) * rij
-            for a in ti.static(range(self.p.dim)):
-                acc[a] += g[a]
+    # -- pass 4: smoothing over the band -------------------------------------------------
+    def _smoothing_pass(self, source, target):
+        @ti.func
+        def pair(i, j, rij, r, acc: ti.template()):
             if self.gradient_norm[j] > 0.0:
                 w = weight(r, self.re) * self.gradient_norm[j]
-                acc[self.p.dim] += self.curvature[j] * w
-                acc[self.p.dim + 1] += w
+                acc[0] += source[j] * w
+                acc[1] += w
 
+        @ti.func
+        def run(i):
+            kappa = 0.0
+            if self.gradient_norm[i] > 0.0:
+                own = self.gradient_norm[i]    # i's own curvature, with weight |g_i|
+                acc = ti.Vector([own * source[i], own])
+                self.nb.for_each(i, self.re, pair, acc)
+                kappa = acc[0] / acc[1]
+            target[i] = kappa
+
+        return run
+
+    # -- the jump ----------------------------------------------------------------------
     @ti.func
-    def acceleration(self, i):
-        a = ti.Vector.zero(REAL, self.p.dim)
+    def _jump_pass(self, i):
+        jump = 0.0
         if self.p.fluid[i] == self.liquid and self.gradient_norm[i] > 0.0:
-            acc = ti.Vector.zero(REAL, self.p.dim + 2)
-            self.nb.for_each(i, ti.max(self.re, self.coupling.re_grad), self._force_pair, acc)
-            # the smoothed curvature includes i's own, with weight |g_i|
-            own = self.gradient_norm[i]
-            kappa = (acc[self.p.dim] + own * self.curvature[i]) / (acc[self.p.dim + 1] + own)
-            m = self.exponent[i]
-            scale = self.sigma * kappa * self.p.dim / (self.coupling.gradient_normaliser(m)
-                                                      * self.p.density[i])
-            for d in ti.static(range(self.p.dim)):
-                a[d] = scale * acc[d]
-        return a
+            jump = self.sigma * self.smoothed_curvature[i]
+        self.coupling.jump[i] = jump

@@ -7,8 +7,9 @@ The paper's Eq. (6) writes p_j - p_i; by default (numerics.gradient = "min") we 
 p^_i = min(p_i, p_j over the neighbours) as Koshizuka & Oka do, which makes every pair
 force repulsive and suppresses the tensile clustering of the p_j - p_i form
 (available as gradient = "difference"). Sums run over fluid and wall particles
-(dummies carry no pressure). With two fluids (pressure/two_fluid.py) they run over the
-particle's own fluid and the walls, with the weight of Eq. (8). The light loop that
+(dummies carry no pressure). With two fluids (pressure/two_fluid.py) they take the
+weight of Eq. (8), and each pair's pressure as :meth:`PressureGradient._pressure_seen`
+says (the liquid as a wall for the gas, the gas across the Laplace jump for the liquid). The light loop that
 moves the particles also collects the run's health numbers, so they cost no extra launch.
 """
 
@@ -30,10 +31,7 @@ class PressureGradient:
         self.coupling, self.two_fluid = coupling, coupling is not None
         self.re = lattice.re_grad
         self.coefficient = particles.dim / lattice.n0_grad
-        # Two fluids: Eq. (6)'s p_j - p_i. With p^_i = min, a liquid particle beside the
-        # gas is pushed by all its neighbours and not by its own pressure: a bubble with
-        # surface tension blew up within 11 steps.
-        self.use_min = numerics.gradient == "min" and coupling is None
+        self.use_min = numerics.gradient == "min"
         self.correction = ti.Vector.field(particles.dim, REAL, particles.capacity)
         self.p_hat = ti.field(REAL, particles.capacity)
         self.lo = ti.Vector([float(v) for v in bounds[0]], dt=REAL)
@@ -52,17 +50,31 @@ class PressureGradient:
         return w
 
     @ti.func
+    def _pressure_seen(self, i, j):
+        """(p_j as i sees it, the pair's factor). With two fluids: a liquid particle sees
+        the gas across the Laplace jump, with the density-weighted factor; a gas particle
+        sees a liquid neighbour as a wall site that carries p_i (zero normal gradient, as
+        in the gas's PPE: the paper's "for the gas, the liquid acts like a wall")."""
+        pj, factor = self.p.pressure[j], 1.0
+        if ti.static(self.two_fluid):
+            factor = self.coupling.pair_factor(i, j)
+            if factor == 0.0:
+                pj, factor = self.p.pressure[i], 1.0
+            else:
+                pj = self.coupling.seen_pressure(i, j, pj)
+        return pj, factor
+
+    @ti.func
     def _min_pair(self, i, j, rij, r, acc: ti.template()):
         if carries_pressure(self.p.kind[j]):
-            acc = ti.min(acc, self.p.pressure[j])
+            pj, _ = self._pressure_seen(i, j)
+            acc = ti.min(acc, pj)
 
     @ti.func
     def _gradient_pair(self, i, j, rij, r, acc: ti.template()):
         if carries_pressure(self.p.kind[j]):
-            dp = self.p.pressure[j] - self.p_hat[i]
-            if ti.static(self.two_fluid):
-                dp *= self.coupling.pair_factor(i, j)
-            acc += dp * self._weight(i, r) / (r * r) * rij
+            pj, factor = self._pressure_seen(i, j)
+            acc += (pj - self.p_hat[i]) * factor * self._weight(i, r) / (r * r) * rij
 
     @ti.func
     def _virtual_gradient(self, i, xv, riv, r, layer, acc: ti.template()):

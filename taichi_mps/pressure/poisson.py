@@ -127,7 +127,7 @@ class PressurePoisson:
                 if ti.static(self.num.free_surface):
                     surface = n_star < self.num.surface_beta * self.lat.n0
                     if ti.static(self.two_fluid):
-                        surface = surface and not self.coupling.is_gas(i)
+                        surface = surface and not (self.coupling.is_gas(i) or acc[7] > 0.0)
                 p.free_surface[i] = ti.cast(surface, ti.i8)
                 rho, kappa = p.density[i], self.num.compressibility
                 if ti.static(self.two_fluid):

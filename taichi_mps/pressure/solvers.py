@@ -20,9 +20,9 @@ class _Solver:
         self.sys = system
         self.tolerance = numerics.tolerance
         self.max_iterations = numerics.max_iterations
-        # Not with two fluids: around a bubble under surface tension the liquid's gauge
-        # pressure is sigma kappa below the gas's and may be negative; clipping it
-        # breaks the balance of the surface force (Laplace jump std 6 Pa instead of 0.01).
+        # Not with two fluids: with a surface force on u* it broke the balance at a
+        # resting bubble (the jump's std grew from 0.01 to 6 Pa); with the Laplace jump it
+        # did not help a rising one either (BENCHMARKS.md).
         self.clip = numerics.clip_negative_pressure and not system.two_fluid
         cap = system.p.capacity
         self.iterations = ti.field(ti.i32, ())
@@ -62,9 +62,11 @@ class _Solver:
                     elif self.sys.dropped(j):
                         self.sys.diag[i] -= self.sys.w[i, k]
                     else:
-                        s += self.sys.w[i, k] * x[j]
+                        xj = x[j]
                         if ti.static(self.sys.two_fluid):
-                            self.sys.coupling.imposed_column(i, j, self.sys.w[i, k], x[j])
+                            xj = self.sys.coupling.seen_pressure(i, j, xj)
+                            self.sys.coupling.imposed_column(i, j, self.sys.w[i, k], xj)
+                        s += self.sys.w[i, k] * xj
                 self.sys.row_length[i] = m
                 self.b[i] = s
                 bb += s * s
@@ -74,9 +76,13 @@ class _Solver:
     def finish(self, x: ti.template(), it, rr, bb):
         self.iterations[None] = it
         self.residual[None] = ti.sqrt(rr / bb)
+        # Only where a free surface or an open end anchors p = 0: a closed scene's
+        # pressure is gauged after the solve (poisson.py), and clipping it first zeroed it
+        # all on some steps of a full tank.
         if ti.static(self.clip):
-            for i in range(self.sys.p.count[None]):
-                x[i] = ti.max(x[i], 0.0)
+            if self.sys.dirichlet_rows[None] > 0 or ti.static(self.sys.open_ends):
+                for i in range(self.sys.p.count[None]):
+                    x[i] = ti.max(x[i], 0.0)
 
     def solve(self):
         self._solve(self.tolerance, self.max_iterations)

@@ -42,12 +42,23 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   (1 - r/re)^m, so it stays exact for a linear pressure field in the bulk. (As written,
   Eq. (8) gives w >= 1 - r/re for m < 1: a particle with many foreign neighbours spreads
   its weight over farther neighbours of its own fluid.)
-- *Gradient form*: Eq. (6)'s p_j - p_i (Koshizuka's p_j - min p pushes a liquid particle
-  beside the gas with all its neighbours and not its own pressure: blow-up in 11 steps).
-  The negative-pressure clip is off: the liquid around a bubble sits sigma kappa below
-  the gas and may be below the free surface's 0 Pa.
+- *The liquid as a wall for the gas*, in the gas's pressure gradient too: a liquid
+  neighbour of a gas particle is a wall site that carries the gas particle's own
+  pressure (zero normal gradient, the same condition as in the gas's PPE), and with
+  Koshizuka's p_j - min p form (numerics.gradient = "min", for both fluids, the minimum
+  over the neighbours each sum counts) it holds the gas off the liquid as a wall
+  holds a fluid. With Eq. (6)'s p_j - p_i, or the min form without the wall sites, the
+  gas at the interface disordered and a 3 mm buoyant bubble in the ellipsoidal case's
+  thin liquid (l0 = 1e-4 m) broke at t = 0.012-0.021 s; with both it lasted to 0.041 s.
+  The negative-pressure clip is off (solvers.py).
+- *Interface liquid particles* (gas within re_laplacian) are never free-surface
+  particles: a low n* there is a gap in the gas, and p = 0 imposed there drew the
+  liquid into the top of a rising bubble as a jet.
 - *Viscosity across the interface*: harmonic mean of the dynamic viscosities
-  (effects/viscosity.py). Surface tension: effects/surface_tension.py.
+  (effects/viscosity.py).
+- *Surface tension* (effects/surface_tension.py): the Laplace jump sigma kappa, imposed
+  where the liquid meets the gas: a liquid particle sees the gas's pressure less its
+  sigma kappa_i, in its PPE row and its pressure gradient (:meth:`seen_pressure`).
 - *Limits*: one pressure level for all the gas of a scene (separate bubbles can trade
   volume); a bubble reaching a free surface is not vented.
 """
@@ -114,6 +125,12 @@ class TwoFluidCoupling:
         self.level_dirichlet = ti.field(REAL, ())       # sum over liquid rows of w p^ (gas)
         self.level_compress = ti.field(REAL, ())        # a gas row's compressibility term
         self.level_scale = fluids[self.liquid].density / self.gas_density
+        self.has_jump = False   # surface tension: liquid i sees the gas at p - jump_i
+
+    def enable_jump(self):
+        """Called by effects.surface_tension, before any kernel is compiled."""
+        self.has_jump = True
+        self.jump = ti.field(REAL, self.p.capacity)
 
     # -- classification (called from the PPE assembly) ------------------------------
     @ti.func
@@ -158,6 +175,16 @@ class TwoFluidCoupling:
             self.boundary_w[i] = 0.0
         else:
             self.level_w[i] = 0.0
+
+    @ti.func
+    def seen_pressure(self, i, j, pj):
+        """The pressure of column j as row (or gradient of) liquid particle i sees it:
+        a gas particle at p_j - sigma kappa_i, across the interface's jump."""
+        v = pj
+        if ti.static(self.has_jump):
+            if self.is_foreign(i, j) and self.p.fluid[i] == self.liquid:
+                v = pj - self.jump[i]
+        return v
 
     @ti.func
     def imposed_column(self, i, j, w, xj):
