@@ -91,10 +91,8 @@ class Simulation:
                 "the fluid fills its tank, so it has no free surface, yet free_surface=True: a "
                 "particle near the lid that dips below surface_beta n0 becomes a p = 0 row (a "
                 "full 0.2 m tank blew up that way at t = 3.1 s, its pressure 2.5 kPa -> 175 kPa "
-                "in one step), and the negative-pressure clip, applied before the closed-tank "
-                "gauge, zeroes the whole field on steps where its level comes out negative "
-                "(BENCHMARKS.md); pass free_surface=False, clip_negative_pressure=False, as a "
-                "pipe does", stacklevel=2)
+                "in one step; BENCHMARKS.md); pass free_surface=False, as a pipe does",
+                stacklevel=2)
 
         # Particles beyond these bounds have left the domain through a wall.
         self.bounds = (layout.position.min(axis=0) - 0.5 * self.spacing,

@@ -343,8 +343,8 @@ def full_tank(long: bool, **numerics) -> Setup:
 
 def full_tank_no_surface(long: bool) -> Setup:
     """The full tank with the numerics the Simulation's warning advises: no free-surface
-    detection and no negative-pressure clip (a pipe's settings)."""
-    return full_tank(long, free_surface=False, clip_negative_pressure=False)
+    detection (a pipe's setting)."""
+    return full_tank(long, free_surface=False)
 
 
 CASES = {

@@ -16,12 +16,6 @@ KNOWN_FAILURES = {
         "the spurious odd-even mode of a still column grows (tests/test_hydrostatic.py xfail)",
     ("overlapping_start", "energy_excess"):
         "the Eq. (4) source turns a 0.5 l0 pair into a kick of ~7 m/s (Eq. (3) does not)",
-    ("full_tank", "ke_bound"):
-        "the clip before the closed-tank gauge zeroes p on some steps from t ~ 0.2 s (free fall)",
-    ("full_tank", "zero_pressure_samples"):
-        "the same: with the clip first, some steps have p = 0 everywhere",
-    ("bubble_near_wall", "pieces_max"):
-        "gas enters the 2 l0 liquid film at the wall and the run blows up soon after",
 }
 
 
