@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from . import operators
 
 SOURCE_TERMS = ("standard", "mixed", "divergence")
-SOLVERS = ("cg", "jacobi")
+SOLVERS = ("cg", "jacobi", "direct")
 GRADIENTS = ("min", "difference")
 
 
@@ -41,7 +41,8 @@ class Numerics:
     mixed_beta: float = 0.6          # Eq. (3) beta
     mixed_gamma: float = 0.003       # Eq. (3) gamma
     divergence_gamma: float = 0.0    # density correction of the "divergence" source
-    solver: str = "cg"               # "cg" (Jacobi-preconditioned CG) | "jacobi"
+    solver: str = "cg"               # "cg" (Jacobi-preconditioned CG) | "jacobi" | "direct"
+    #                                  (scipy sparse LU each step: a slow reference)
     tolerance: float = 1e-4          # PPE relative residual ||b - Ax|| / ||b|| (see BENCHMARKS.md)
     max_iterations: int = 3000       # PPE iteration cap; reaching it unconverged stops the run
     jacobi_relaxation: float = 0.8   # weighted-Jacobi omega

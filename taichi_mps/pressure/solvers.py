@@ -1,4 +1,5 @@
-"""PPE solvers as Taichi kernels: Jacobi-preconditioned CG and weighted Jacobi (f64).
+"""PPE solvers as Taichi kernels: Jacobi-preconditioned CG and weighted Jacobi (f64), and
+a reference direct solve (scipy's sparse LU; slow, for checking the other two).
 
 Both run the whole solve inside one serialized kernel: on the CPU backend a parallel
 launch costs ~0.2 ms, more than one sweep over 10^4 rows, so one launch per solve
@@ -212,4 +213,56 @@ class Jacobi(_Solver):
             self.finish(x, it, rr, bb)
 
 
-SOLVERS = {c.label: c for c in (ConjugateGradient, Jacobi)}
+@ti.data_oriented
+class DirectSolve(_Solver):
+    """Reference solve: the assembled rows are copied to a scipy.sparse matrix and solved
+    by sparse LU (``spsolve``) every step, to round-off instead of to a tolerance. It is
+    slow (a factorisation and a copy of the row fields per step, in Python); it exists to
+    check the iterative solvers (``taichi-mps study``), not for production runs. One
+    fluid only (the two-fluid gas level is an extra unknown only CG knows)."""
+
+    label = "direct"
+
+    @ti.kernel
+    def _prepare(self):
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            self.residual[None] = self.prepare(self.sys.p.pressure)   # ||b||^2 until finish
+
+    @ti.kernel
+    def _finish(self, rr: REAL, bb: REAL):
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            self.finish(self.sys.p.pressure, 1, rr, bb)
+
+    def _solve(self, tol, max_iterations):
+        import numpy as np
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.linalg import spsolve
+
+        self._prepare()
+        bb = float(self.residual[None])
+        n = int(self.sys.p.count[None])
+        rows = np.flatnonzero(self.sys.unknown.to_numpy()[:n])
+        pressure = self.sys.p.pressure.to_numpy()
+        rr = 0.0
+        if len(rows):
+            local = np.full(n, -1)
+            local[rows] = np.arange(len(rows))
+            length = self.sys.row_length.to_numpy()[rows]
+            width = int(length.max(initial=0))
+            cols = self.sys.col.to_numpy()[rows, :width]
+            w = self.sys.w.to_numpy()[rows, :width]
+            used = np.arange(width)[None, :] < length[:, None]   # after prepare: unknowns only
+            row_of = np.repeat(np.arange(len(rows)), length)
+            a = csr_matrix((-w[used], (row_of, local[cols[used]])), shape=(len(rows),) * 2)
+            a.setdiag(self.sys.diag.to_numpy()[rows])
+            b = self.b.to_numpy()[rows]
+            x = spsolve(a.tocsc(), b)
+            rr = float(np.sum((b - a @ x) ** 2))
+            pressure[rows] = x
+            self.sys.p.pressure.from_numpy(pressure)
+        self._finish(rr, bb)
+
+
+SOLVERS = {c.label: c for c in (ConjugateGradient, Jacobi, DirectSolve)}
