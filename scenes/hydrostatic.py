@@ -3,14 +3,15 @@ the water should stay still."""
 
 import taichi_mps as mps
 
-PARAMETERS = {"width": 0.2, "height": 0.3, "spacing": 0.01, "dt": 5e-4, "source_term": "mixed"}
+PARAMETERS = {"width": 0.2, "height": 0.3, "spacing": 0.01, "dt": 5e-4, "source_term": "mixed",
+              "wall_layers": 4}
 RUN = {"until": 1.0, "every": 0.05, "color": "pressure"}
 
 
-def build(width=0.2, height=0.3, spacing=0.01, dt=5e-4, source_term="mixed"):
+def build(width=0.2, height=0.3, spacing=0.01, dt=5e-4, source_term="mixed", wall_layers=4):
     water = mps.Fluid("water", density=1000.0, kinematic_viscosity=1.0e-6)
     scene = mps.Scene(dim=2, spacing=spacing)
-    scene.tank(lo=(0.0, 0.0), hi=(width, height + 4 * spacing))
+    scene.tank(lo=(0.0, 0.0), hi=(width, height + 4 * spacing), wall_layers=wall_layers)
     scene.block(water, lo=(0.0, 0.0), hi=(width, height))
     scene.gravity = (0.0, -9.81)
     # Probes (probe_*.csv): the pressure down the centre line, one point per particle row,
