@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +38,35 @@ def _save(fig, out: Path, stem: str, result: dict | None = None) -> None:
         (out / f"{stem}.json").write_text(json.dumps(result, indent=1))
 
 
+class StepCost:
+    """Wall seconds and PPE iterations of the steps a validation case runs, the observers'
+    sampling left out. The first step is not timed: it compiles (or loads from the
+    offline cache) every kernel of a new simulation, ~1-2 s here, as much as a thousand
+    steps of a small case."""
+
+    def __init__(self, sim):
+        self.sim, self.seconds, self.steps, self.iterations = sim, 0.0, 0, 0
+
+    def step(self) -> dict:
+        t0 = time.perf_counter()
+        last = self.sim.step()
+        if self.sim.step_count > 1:
+            self.seconds += time.perf_counter() - t0
+            self.steps += 1
+        self.iterations += last["ppe_iterations"]
+        return last
+
+    def advance(self, steps: int) -> None:
+        for _ in range(steps):
+            self.step()
+
+    def result(self) -> dict:
+        return {"wall_seconds": self.seconds, "timed_steps": self.steps,
+                "steps_per_s": self.steps / max(self.seconds, 1e-12),
+                "ppe_iterations": self.iterations / max(self.sim.step_count, 1),
+                "particles": int(self.sim.particles.count[None])}
+
+
 def _simulation(scene_file: str, settings: dict):
     from .cli import load_scene_module, make_simulation
 
@@ -54,11 +84,12 @@ def hydrostatic(spacing=0.01, height=0.3, width=0.2, until=1.0, settle=0.5, samp
     rho = sim.scene.fluids[0].density
     ys = np.arange(1.5 * spacing, height - 2.0 * spacing, spacing)   # below the surface rows
     points = np.stack([np.full_like(ys, width / 2), ys], axis=1)
-    sim.run(until=settle)
+    cost = StepCost(sim)
+    cost.advance(sim.steps_until(settle))
     times, profiles, speeds, rms = [], [], [], []
     step_every = max(1, sim.steps_until(until) // samples)
     while sim.time < until - 1e-12:
-        sim.advance(min(step_every, sim.steps_until(until)))
+        cost.advance(min(step_every, sim.steps_until(until)))
         state = sim.state()
         fluid = state["kind"] == Kind.FLUID
         times.append(sim.time)
@@ -76,7 +107,7 @@ def hydrostatic(spacing=0.01, height=0.3, width=0.2, until=1.0, settle=0.5, samp
         "max_speed": float(max(speeds)),
         "max_speed_over_sqrt_gH": float(max(speeds) / np.sqrt(G * height)),
         "rms_speed": float(np.mean(rms)),
-        "window": [settle, until],
+        "window": [settle, until], **cost.result(),
     }
     if out is not None:
         out = Path(out)
@@ -102,16 +133,16 @@ def dam_break_front(resolution=20, until=1.0, samples=100, a=0.146, **numerics) 
     times, fronts = [0.0], [a]
     step_every = max(1, sim.steps_until(until) // samples)
     floor = 2 * sim.spacing
+    cost = StepCost(sim)
     while sim.time < until - 1e-12:
-        sim.advance(min(step_every, sim.steps_until(until)))
+        cost.advance(min(step_every, sim.steps_until(until)))
         s = sim.state()
         low = (s["kind"] == Kind.FLUID) & (s["position"][:, 1] < floor)
         times.append(sim.time)
         fronts.append(float(s["position"][low, 0].max() + 0.5 * sim.spacing) if low.any() else np.nan)
     t, x = np.array(times), np.array(fronts)
     return {"resolution": resolution, "spacing": sim.spacing, "dt": sim.dt,
-            "particles": int(sim.particles.count[None]),
-            "T": t * np.sqrt(2 * G / a), "Z": x / a, "t": t, "x": x}
+            **cost.result(), "T": t * np.sqrt(2 * G / a), "Z": x / a, "t": t, "x": x}
 
 
 def dam_break(resolutions=(20, 40), until=1.0, out="renders/dam_break_front", **numerics) -> list:
@@ -207,13 +238,14 @@ def poiseuille(until=15.0, window=(14.8, 15.0), x_probe=1.0, snapshots=(0.2, 0.5
         return _RowProfile(x_probe, l0, rows, pipe.lo[1], reference)
 
     wall0 = _time.perf_counter()
+    cost = StepCost(sim)
     startup = {}
     pending = sorted(t for t in snapshots if t < window[0])
     # Every step of the window (1000 at the paper's dt): with 21 samples the near-wall rows
     # still changed by ~1% of u_max from run to run.
     steady = profile(lambda yy: G / (2 * mu) * yy * (h - yy))
     while sim.time < until - 1e-9:
-        sim.step()
+        cost.step()
         if pending and sim.time >= pending[0] - 1e-9:
             t = pending.pop(0)
             startup[t] = profile(lambda yy, t=t: poiseuille_series(yy, t, G, h, mu, rho))
@@ -240,7 +272,8 @@ def poiseuille(until=15.0, window=(14.8, 15.0), x_probe=1.0, snapshots=(0.2, 0.5
         "wall_seconds": wall, "samples": steady.samples,
         "startup_errors": {str(t): float(np.sqrt(np.mean((p.errors() / u_max) ** 2)))
                            for t, p in startup.items()},
-        "wall_layers": pipe.wall_layers, "y": y.tolist(), "u": u.tolist(),
+        "wall_layers": pipe.wall_layers, "steps_per_s": cost.result()["steps_per_s"],
+        "y": y.tolist(), "u": u.tolist(),
         "height": h, "G": G, "mu": mu,
     }
     if out is not None:
@@ -261,6 +294,34 @@ def poiseuille(until=15.0, window=(14.8, 15.0), x_probe=1.0, snapshots=(0.2, 0.5
         ax[1].legend()
         _save(fig, out, f"poiseuille_{pipe.wall_layers}layer", result)
     return result
+
+
+def poiseuille_startup(window=(0.4, 0.5), x_probe=None, sample_every=5, **settings) -> dict:
+    """A short version of the pipe case: the start-up profile at x_probe (mid-length by
+    default) against the series solution at each sample's own time, averaged over the
+    window (every ``sample_every`` steps), in units of the steady u_max: the L2 error
+    over the rows and the error of the two rows beside each wall."""
+    module, sim = _simulation("poiseuille.py", settings)
+    pipe = sim.scene.pipe_geometry
+    fluid = sim.scene.fluids[0]
+    h, length = float(pipe.hi[1] - pipe.lo[1]), float(pipe.hi[0] - pipe.lo[0])
+    mu, rho = fluid.dynamic_viscosity, fluid.density
+    G = (pipe.inlet_pressure - pipe.outlet_pressure) / length
+    u_max = G * h**2 / (8 * mu)
+    x_probe = 0.5 * length if x_probe is None else x_probe
+    profile = _RowProfile(x_probe, sim.spacing, int(pipe.counts[1]), pipe.lo[1],
+                          lambda yy: poiseuille_series(yy, sim.time, G, h, mu, rho))
+    cost = StepCost(sim)
+    cost.advance(sim.steps_until(window[0]))
+    while sim.time < window[1] - 1e-9:
+        cost.advance(min(sample_every, sim.steps_until(window[1])))
+        profile.add(sim.state())
+    err = profile.errors() / u_max
+    return {"spacing": sim.spacing, "dt": sim.dt, "source_term": sim.numerics.source_term,
+            "wall_layers": pipe.wall_layers, "window": list(window), "samples": profile.samples,
+            "l2_error": float(np.sqrt(np.mean(err**2))),
+            "near_wall_error": float(np.abs(err[[0, 1, -2, -1]]).max()),
+            "max_error": float(np.abs(err).max()), **cost.result()}
 
 
 def poiseuille_profiles(results, out) -> Path:

@@ -13,7 +13,7 @@ import numpy as np
 
 from . import correlations
 from .particles import Kind
-from .validation import SCENES, _plt, _save
+from .validation import SCENES, StepCost, _plt, _save
 
 
 def gas_state(state: dict, gas: int = 1):
@@ -58,9 +58,10 @@ def aspect_ratio(state: dict, gas: int = 1) -> float:
 
 # -- Laplace jump -------------------------------------------------------------------------
 def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_term="mixed",
-            gas_density=1.25, out=None) -> dict:
+            gas_density=1.25, wall_layers=4, out=None, **numerics) -> dict:
     """A resting 2D bubble of radius R without gravity: the pressure jump between the
-    gas and the liquid against sigma / R, and the spurious velocity it leaves."""
+    gas and the liquid against sigma / R, and the spurious velocity it leaves.
+    ``numerics``: further Simulation settings (solver tolerance ...)."""
     import taichi_mps as mps
 
     l0 = radius / cells
@@ -68,14 +69,15 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
     liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=1.0e-4, surface_tension=sigma)
     gas = mps.Fluid("gas", density=gas_density, kinematic_viscosity=1.44e-5)
     scene = mps.Scene(dim=2, spacing=l0)
-    scene.tank(lo=(0.0, 0.0), hi=(width, width + 4 * l0))
+    scene.tank(lo=(0.0, 0.0), hi=(width, width + 4 * l0), wall_layers=wall_layers)
     scene.block(liquid, lo=(0.0, 0.0), hi=(width, width - 6 * l0))
     center = np.array([0.5 * width, 0.5 * width - 3 * l0])
     scene.bubble(gas, center=center, radius=radius)
-    sim = mps.Simulation(scene, dt=dt, source_term=source_term)
+    sim = mps.Simulation(scene, dt=dt, source_term=source_term, **numerics)
+    cost = StepCost(sim)
     jumps, speeds = [], []
     for k in range(steps):
-        sim.step()
+        cost.step()
         if k >= steps // 2:   # the second half: the jump has settled (t >> R / c)
             s = sim.state()
             is_gas, fluid = gas_state(s)
@@ -92,7 +94,7 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
         "jump": float(np.mean(jumps)), "jump_std": float(np.std(jumps)), "expected": expected,
         "error": float(np.mean(jumps) / expected - 1.0),
         "max_speed": float(np.max(speeds)), "capillary_velocity": sigma / mu,
-        "max_speed_over_capillary": float(np.max(speeds) / (sigma / mu)),
+        "max_speed_over_capillary": float(np.max(speeds) / (sigma / mu)), **cost.result(),
     }
     if out is not None:
         out = Path(out)
