@@ -3,8 +3,9 @@
 from .materials import WATER, Fluid
 from .numerics import Numerics
 from .particles import Kind
+from .presets import preset
 from .scene import Scene
 from .simulation import Simulation, SimulationError
 
-__all__ = ["Fluid", "WATER", "Kind", "Numerics", "Scene", "Simulation", "SimulationError"]
+__all__ = ["Fluid", "WATER", "Kind", "Numerics", "preset", "Scene", "Simulation", "SimulationError"]
 __version__ = "0.1.0"

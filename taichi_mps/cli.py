@@ -1,5 +1,5 @@
 """Command line: ``taichi-mps run SCENE``, ``taichi-mps plot DIR``, ``taichi-mps bench``,
-``taichi-mps validate CASE``, ``taichi-mps stress [CASE ...] [--long]``.
+``taichi-mps validate CASE``, ``taichi-mps stress [CASE ...] [--long]``, ``taichi-mps study CASE``.
 
 A scene script (see scenes/) defines
 
@@ -78,10 +78,22 @@ def make_simulation(module, settings=(), arch: str = "cpu", deterministic: bool 
     return Simulation(scene, dt=dt, arch=arch, deterministic=deterministic, **numerics)
 
 
+def preset_settings(name) -> list:
+    """``key=value`` pairs of a numerics preset (taichi_mps.presets), for ahead of ``--set``."""
+    from .presets import preset
+
+    return [] if name is None else [f"{k}={v!r}" for k, v in preset(name).items()]
+
+
 def cmd_run(args) -> int:
     from .checkpoint import CheckpointMismatch
     from .simulation import SimulationError
 
+    try:
+        args.set = preset_settings(args.preset) + (args.set or [])
+    except ValueError as e:
+        print(f"taichi-mps: {e}", file=sys.stderr)
+        return 2
     module = load_scene_module(args.scene)
     run_defaults = getattr(module, "RUN", {})
     until = args.until if args.until is not None else run_defaults.get("until", 1.0)
@@ -211,6 +223,26 @@ def cmd_stress(args) -> int:
         return 2
 
 
+def cmd_study(args) -> int:
+    command = "taichi-mps study " + " ".join(sys.argv[2:]) if sys.argv[1:2] == ["study"] else ""
+    if args.case == "scaling":
+        from .scaling import DEFAULT_RESOLUTIONS, run_scaling
+
+        run_scaling(resolutions=args.resolutions or DEFAULT_RESOLUTIONS, steps=args.steps,
+                    out=args.out, command=command)
+        return 0
+    from . import study
+
+    case = study.CASES[args.case]()
+    try:
+        study.select_variants(case, args.knobs)
+    except ValueError as e:
+        print(f"taichi-mps: {e}", file=sys.stderr)
+        return 2
+    study.run_study(case, out=args.out, knobs=args.knobs, command=command)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="taichi-mps", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -224,6 +256,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--color", choices=["speed", "pressure", "kind"], help="frame colouring")
     run.add_argument("--set", action="append", metavar="KEY=VALUE",
                      help="scene parameter, dt or numerics setting (repeatable)")
+    run.add_argument("--preset", metavar="NAME",
+                     help="numerics preset from the measured accuracy/time fronts: fast, balanced "
+                          "or accurate (taichi_mps/presets.py); --set overrides it")
     run.add_argument("--deterministic", action="store_true",
                      help="one CPU thread: bitwise-identical results for the same inputs "
                           "(cost: see BENCHMARKS.md)")
@@ -271,6 +306,17 @@ def build_parser() -> argparse.ArgumentParser:
                         help="the long versions (minutes each; default: the short ones)")
     stress.add_argument("--out", default="renders/stress", help="results folder")
     stress.set_defaults(func=cmd_stress)
+
+    study = sub.add_parser("study", help="accuracy against wall time: sweep the numerical knobs "
+                                         "(CSV, table, Pareto plot), or cost against size (scaling)")
+    study.add_argument("case", choices=["hydrostatic", "poiseuille", "dam_break", "laplace", "scaling"])
+    study.add_argument("--knobs", nargs="+", metavar="KNOB",
+                       help="only these knobs (resolution solver tolerance source_term wall_layers "
+                            "time_step; default all)")
+    study.add_argument("--out", default="docs", help="output folder (default docs/)")
+    study.add_argument("--resolutions", type=int, nargs="+", help="scaling: dam-break a/l0 values")
+    study.add_argument("--steps", type=int, default=150, help="scaling: timed steps per size")
+    study.set_defaults(func=cmd_study)
     return parser
 
 
