@@ -43,6 +43,10 @@ def run_scaling(resolutions=DEFAULT_RESOLUTIONS, steps: int = 150, out="docs", c
     n = [r["particles"] for r in rows]
     fits = {"ms_per_step": fit_power_law(n, [r["ms_per_step"] for r in rows]),
             "ppe_iterations": fit_power_law(n, [r["ppe_iterations"] for r in rows])}
+    # Small sizes are dominated by the ~1 ms of kernel launches a step (BENCHMARKS.md): the
+    # largest four sizes give the exponent the work itself grows with.
+    large = rows[-4:]
+    large_fit = fit_power_law([r["particles"] for r in large], [r["ms_per_step"] for r in large])
     with open(out / "scaling.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
@@ -57,11 +61,12 @@ def run_scaling(resolutions=DEFAULT_RESOLUTIONS, steps: int = 150, out="docs", c
     lines += [f"| {r['resolution']} | {r['particles']} | {r['fluid']} | {r['ms_per_step']:.2f} | "
               f"{r['ppe_iterations']:.1f} | {100 * r['ppe_share']:.0f}% |" for r in rows]
     lines += ["", f"Fitted: ms/step ~ N^{fits['ms_per_step'][0]:.2f}, PPE it/step ~ "
-              f"N^{fits['ppe_iterations'][0]:.2f} (N = particles, {n[0]}-{n[-1]})."]
+              f"N^{fits['ppe_iterations'][0]:.2f} (N = particles, {n[0]}-{n[-1]}); over the "
+              f"largest four sizes ({large[0]['particles']}-{n[-1]}) ms/step ~ N^{large_fit[0]:.2f}."]
     (out / "scaling.md").write_text("\n".join(lines) + "\n")
     _plot(out / "scaling.png", n, rows, fits)
     print("\n".join(lines[4:]))
-    return {"rows": rows, "fits": fits}
+    return {"rows": rows, "fits": fits, "large_fit": large_fit}
 
 
 def _plot(path, n, rows, fits) -> None:

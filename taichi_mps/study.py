@@ -57,12 +57,14 @@ def pareto_front(costs, errors) -> list[int]:
 
 def choose_points(front: list[int], costs, errors) -> dict:
     """fast: the cheapest front point; accurate: the most accurate one; balanced: the
-    front point with the smallest error x wall time (each side's decades weigh alike)."""
+    front point whose error is nearest (in decades) to the geometric mean of those two."""
     if not front:
         return {}
-    costs, errors = np.asarray(costs, float), np.asarray(errors, float)
-    product = [costs[i] * max(errors[i], 1e-300) for i in front]
-    return {"fast": front[0], "balanced": front[int(np.argmin(product))], "accurate": front[-1]}
+    errors = np.asarray(errors, float)
+    fast, accurate = front[0], front[-1]
+    middle = 0.5 * (np.log(errors[fast]) + np.log(errors[accurate]))
+    balanced = min(front, key=lambda i: (abs(np.log(errors[i]) - middle), costs[i]))
+    return {"fast": fast, "balanced": balanced, "accurate": accurate}
 
 
 @dataclass
@@ -102,7 +104,7 @@ def _hydrostatic_case() -> Case:
 
     base = {"spacing": spacing, "until": 0.6, "settle": 0.3, "samples": 30, "dt": 5e-4}
     variants = [
-        *(Variant("resolution", f"l0 = {s:g} m", {"spacing": s}) for s in (0.02, 0.0075, 0.005)),
+        *(Variant("resolution", f"l0 = {s:.3g} m", {"spacing": s}) for s in (0.02, 0.2 / 30, 0.005)),
         Variant("solver", "jacobi", {"solver": "jacobi", "max_iterations": 100_000}),
         Variant("solver", "direct", {"solver": "direct"}),
         *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6, 1e-8, 1e-10)),
@@ -117,6 +119,9 @@ def _hydrostatic_case() -> Case:
                f"run to t = {base['until']} s, numbers over t = {base['settle']}-{base['until']} s "
                f"({base['samples']} samples; the validation runs 0.5-1 s, shortened here). "
                "oscillation: std in time of the lowest probe / rho g H.",
+               "This error is dominated by the scheme's spurious particle noise (BENCHMARKS.md, "
+               "Hydrostatic column): any change that perturbs the noise, even a tighter "
+               "tolerance, moves it by a few points, so this front ranks noise as much as accuracy.",
                f"Time-step limit: courant_limit 0.4 at the free-fall speed sqrt(2 g H) at "
                f"l0 = {spacing} m: {limit:.3g} s; the baseline dt = 5e-4 s is "
                f"{5e-4 / limit:.2f} of it. The resolution runs keep dt = 5e-4 s.",
@@ -362,7 +367,8 @@ def _write_table(path: Path, case: Case, rows: list, picks: dict, meta: dict) ->
         lines.append("| " + " | ".join(_fmt(r.get(k)) if k != "status" else status
                                        for k in keys) + " |")
     lines += ["", "Points taken from the front (fast: the cheapest; accurate: the most accurate; "
-              "balanced: the smallest error x wall time):", "",
+              "balanced: the one whose error is nearest, in decades, to the geometric mean of "
+              "those two):", "",
               "| pick | knob | setting | error | wall s |", "|---|---|---|---|---|"]
     for name, i in picks.items():
         r = rows[i]
