@@ -78,11 +78,13 @@ def make_simulation(module, settings=(), arch: str = "cpu", deterministic: bool 
     return Simulation(scene, dt=dt, arch=arch, deterministic=deterministic, **numerics)
 
 
-def preset_settings(name) -> list:
-    """``key=value`` pairs of a numerics preset (taichi_mps.presets), for ahead of ``--set``."""
+def preset_settings(name, scene=None) -> list:
+    """``key=value`` pairs of a preset (taichi_mps.presets) for the scene script ``scene``,
+    to go ahead of ``--set``."""
     from .presets import preset
 
-    return [] if name is None else [f"{k}={v!r}" for k, v in preset(name).items()]
+    stem = Path(scene).stem if scene else None
+    return [] if name is None else [f"{k}={v!r}" for k, v in preset(name, stem).items()]
 
 
 def cmd_run(args) -> int:
@@ -90,7 +92,7 @@ def cmd_run(args) -> int:
     from .simulation import SimulationError
 
     try:
-        args.set = preset_settings(args.preset) + (args.set or [])
+        args.set = preset_settings(args.preset, args.scene) + (args.set or [])
     except ValueError as e:
         print(f"taichi-mps: {e}", file=sys.stderr)
         return 2

@@ -1,11 +1,21 @@
-"""Named numerics presets: ``taichi-mps run SCENE --preset fast|balanced|accurate`` or
+"""Named presets: ``taichi-mps run SCENE --preset fast|balanced|accurate`` or
 ``Simulation(scene, dt, **preset("fast"))``.
 
 Derived from the measured accuracy-against-time fronts of ``taichi-mps study``
-(docs/study_*.md, BENCHMARKS.md), not guessed; DERIVATION names the front points each
-came from. A preset sets only numerics that mean the same in every scene (the PPE solver
-and its tolerance); the resolution and dt stay the scene's (the study tables give the
-front's resolution and time step per case). ``--set`` after a preset overrides it.
+(docs/study_*.md, BENCHMARKS.md "Accuracy against time"), not guessed; DERIVATION names
+the measurements each came from. Two parts:
+
+- PRESETS, for every scene: the PPE solver and tolerance. No tolerance row is on any
+  front (the fronts are made of resolution and time-step rows), but the tolerance rows
+  show what it buys: from 1e-3 to 1e-10 every case's error moved by less than its
+  resolution error, and below 1e-6 not at all, while the PPE iterations grow 2-20x.
+- SCENE_PRESETS, for the scenes a study covers: the front's fast / balanced / accurate
+  point, each one knob off the scene's baseline (the study varies one knob at a time,
+  so a preset never combines two of them). Scenes without an entry (the hydrostatic
+  column, whose error statistic is noise-dominated, and the bubble scenes) get the
+  common part only.
+
+``--set`` after a preset overrides it.
 """
 
 from __future__ import annotations
@@ -16,15 +26,30 @@ PRESETS = {
     "accurate": {"solver": "cg", "tolerance": 1e-6},
 }
 
+SCENE_PRESETS = {
+    "dam_break": {"fast": {"resolution": 10}, "balanced": {"courant": 0.4},
+                  "accurate": {"resolution": 30}},
+    "poiseuille": {"fast": {"dt": 2e-3}, "balanced": {"dt": 2e-3}, "accurate": {"spacing": 0.01}},
+}
+
 DERIVATION = {
-    "fast": "TODO",
-    "balanced": "TODO",
-    "accurate": "TODO",
+    "fast": "tolerance 1e-3: rows 'tolerance 0.001' of docs/study_*.md: the error within 0.0003 a "
+            "(dam break) and 0.02 points (pipe, Laplace) of the converged solve, 22-58% fewer PPE "
+            "iterations than 1e-4; dam_break a/l0 = 10 and poiseuille dt = 2e-3 s (0.25 x the "
+            "viscous limit): the cheapest front points, on the fronts of both study runs",
+    "balanced": "tolerance 1e-4 (the default); dam_break Courant 0.4 (dt = 1 x limit): the front "
+                "point nearest the geometric mean of the fast and accurate errors in both runs; "
+                "poiseuille dt = 2e-3 s: so in run 1, while run 2 picked l0 = 0.0133 m, on run 2's "
+                "front only (its time 29.5 s in run 1, 13.2 s in run 2: timing noise)",
+    "accurate": "tolerance 1e-6: the loosest at which every case's error equals the direct "
+                "solve's (or 1e-10's) to three digits; dam_break a/l0 = 30 and poiseuille "
+                "l0 = 0.01 m: the most accurate front points of both runs",
 }
 
 
-def preset(name: str) -> dict:
-    """The numerics of preset ``name``; a ValueError naming the presets for any other."""
+def preset(name: str, scene: str | None = None) -> dict:
+    """The settings of preset ``name`` (numerics, and for a studied ``scene``, named by its
+    script's stem, its scene parameters or dt); a ValueError naming the presets otherwise."""
     if name not in PRESETS:
         raise ValueError(f"preset must be one of {sorted(PRESETS)}, got {name!r}")
-    return dict(PRESETS[name])
+    return {**PRESETS[name], **SCENE_PRESETS.get(scene, {}).get(name, {})}
