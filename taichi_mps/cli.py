@@ -241,6 +241,13 @@ def cmd_study(args) -> int:
     except ValueError as e:
         print(f"taichi-mps: {e}", file=sys.stderr)
         return 2
+    if args.replot:
+        try:
+            print(f"wrote {study.replot(case, args.out)}")
+        except ValueError as e:
+            print(f"taichi-mps: {e}", file=sys.stderr)
+            return 2
+        return 0
     study.run_study(case, out=args.out, knobs=args.knobs, command=command)
     return 0
 
@@ -318,6 +325,8 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--out", default="docs", help="output folder (default docs/)")
     study.add_argument("--resolutions", type=int, nargs="+", help="scaling: dam-break a/l0 values")
     study.add_argument("--steps", type=int, default=150, help="scaling: timed steps per size")
+    study.add_argument("--replot", action="store_true",
+                       help="only redraw study_<case>.png from the CSV in --out (no runs)")
     study.set_defaults(func=cmd_study)
     return parser
 

@@ -325,6 +325,23 @@ def run_study(case: Case, out="docs", knobs=None, command: str = "") -> dict:
     return {"rows": rows, "front": front, "picks": picks, "paths": paths, **meta}
 
 
+def replot(case: Case, out="docs") -> Path:
+    """Redraw ``study_<case>.png`` from the CSV of an earlier run, without running it again."""
+    path = Path(out) / f"study_{case.name}.csv"
+    if not path.is_file():
+        raise ValueError(f"replot needs {path} from an earlier `taichi-mps study {case.name}`")
+    rows = list(csv.DictReader(open(path, newline="")))
+    for r in rows:
+        for key in ("error", "wall_seconds"):
+            r[key] = float(r[key]) if r[key] else math.nan
+    front = sorted((k for k, r in enumerate(rows) if r["front"] == "True"),
+                   key=lambda k: rows[k]["wall_seconds"])
+    picks = {name: k for k, r in enumerate(rows) for name in r["pick"].split(",") if name}
+    png = Path(out) / f"study_{case.name}.png"
+    _plot(png, case, rows, front, picks)
+    return png
+
+
 def _columns(case: Case) -> list:
     return ["knob", "setting", "error", *case.metrics, "wall_seconds", "steps_per_s",
             "ppe_iterations", "particles", "front", "pick", "status", "total_seconds", "settings"]
@@ -383,7 +400,7 @@ def _plot(path: Path, case: Case, rows: list, front: list, picks: dict) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     knobs = [k for k in KNOB_ORDER if any(r["knob"] == k for r in rows)]
-    markers = dict(zip(knobs, "o^sDvP*X", strict=False))
+    markers = dict(zip(KNOB_ORDER, "o^sDvP*X", strict=True))   # the same in every case
     for knob in knobs:
         pts = [r for r in rows if r["knob"] == knob and r["status"] == "ok"
                and r["error"] > 0 and math.isfinite(r["error"])]
@@ -396,12 +413,18 @@ def _plot(path: Path, case: Case, rows: list, front: list, picks: dict) -> None:
                                 fontsize=6, xytext=(3, 2), textcoords="offset points")
     fr = [rows[i] for i in front if rows[i]["error"] > 0]
     ax.plot([r["wall_seconds"] for r in fr], [r["error"] for r in fr], "k-", lw=1, label="Pareto front")
-    for name, i in picks.items():
+    for i in sorted(set(picks.values())):
         if rows[i]["error"] > 0:
+            name = " / ".join(n for n, k in picks.items() if k == i)
             ax.annotate(name, (rows[i]["wall_seconds"], rows[i]["error"]), fontsize=8, color="C3",
                         xytext=(-10, -12), textcoords="offset points")
     ax.set(xscale="log", yscale="log", xlabel="wall time of the run's steps [s]", ylabel="error",
            title=f"{case.name}: error vs wall time (one knob at a time)")
+    from matplotlib.ticker import NullFormatter
+
+    for axis, lo, hi in ((ax.xaxis, *ax.get_xlim()), (ax.yaxis, *ax.get_ylim())):
+        if hi / lo >= 10:   # over a decade or more the minor-tick labels overlap
+            axis.set_minor_formatter(NullFormatter())
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
