@@ -29,21 +29,22 @@ PRESETS = {
 SCENE_PRESETS = {
     "dam_break": {"fast": {"resolution": 10}, "balanced": {"courant": 0.4},
                   "accurate": {"resolution": 30}},
-    "poiseuille": {"fast": {"dt": 2e-3}, "balanced": {"dt": 2e-3}, "accurate": {"spacing": 0.01}},
+    "poiseuille": {"fast": {"dt": 2e-3}, "balanced": {"spacing": 0.2 / 15},
+                   "accurate": {"spacing": 0.01}},
 }
 
 DERIVATION = {
     "fast": "tolerance 1e-3: rows 'tolerance 0.001' of docs/study_*.md: the error within 0.0003 a "
             "(dam break) and 0.02 points (pipe, Laplace) of the converged solve, 22-58% fewer PPE "
             "iterations than 1e-4; dam_break a/l0 = 10 and poiseuille dt = 2e-3 s (0.25 x the "
-            "viscous limit): the cheapest front points, on the fronts of both study runs",
+            "viscous limit): the cheapest front points, on the fronts of all three study runs",
     "balanced": "tolerance 1e-4 (the default); dam_break Courant 0.4 (dt = 1 x limit): the front "
-                "point nearest the geometric mean of the fast and accurate errors in both runs; "
-                "poiseuille dt = 2e-3 s: so in run 1, while run 2 picked l0 = 0.0133 m, on run 2's "
-                "front only (its time 29.5 s in run 1, 13.2 s in run 2: timing noise)",
+                "point nearest the geometric mean of the fast and accurate errors in all three "
+                "runs; poiseuille l0 = 0.2/15 m: so in runs 2 and 3 (in run 1 the row took 29.5 s "
+                "instead of 11-13 s, timing noise, and fell off the front)",
     "accurate": "tolerance 1e-6: the loosest at which every case's error equals the direct "
                 "solve's (or 1e-10's) to three digits; dam_break a/l0 = 30 and poiseuille "
-                "l0 = 0.01 m: the most accurate front points of both runs",
+                "l0 = 0.01 m: the most accurate front points of all three runs",
 }
 
 
