@@ -50,6 +50,10 @@ def test_tiny_study_writes_csv_table_and_plot(tmp_path):
     assert "| baseline | baseline |" in table and "f64" in table and "not a full factorial" in table
     assert result["paths"]["png"].stat().st_size > 0
     assert result["picks"]["fast"] in result["front"]
+    result["paths"]["png"].unlink()
+    assert study.replot(case, tmp_path).stat().st_size > 0   # from the CSV, no runs
+    with pytest.raises(ValueError, match="replot needs"):
+        study.replot(case, tmp_path / "empty")
 
 
 def test_study_rejects_an_unknown_knob():
