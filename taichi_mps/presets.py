@@ -5,10 +5,11 @@ Derived from the measured accuracy-against-time fronts of ``taichi-mps study``
 (docs/study_*.md, BENCHMARKS.md "Accuracy against time"), not guessed; DERIVATION names
 the measurements each came from. Two parts:
 
-- PRESETS, for every scene: the PPE solver and tolerance. No tolerance row is on any
-  front (the fronts are made of resolution and time-step rows), but the tolerance rows
-  show what it buys: from 1e-3 to 1e-10 every case's error moved by less than its
-  resolution error, and below 1e-6 not at all, while the PPE iterations grow 2-20x.
+- PRESETS, for every scene: the PPE solver and tolerance. The fronts are made of
+  resolution and time-step rows (tolerance 1e-3 is on the noise-dominated hydrostatic
+  one only), but the tolerance rows show what it buys: from 1e-3 to 1e-10 the dam-break,
+  pipe and bubble errors moved by less than their resolution errors, from 1e-6 on not
+  at all, while the PPE iterations grow 2-20x.
 - SCENE_PRESETS, for the scenes a study covers: the front's fast / balanced / accurate
   point, each one knob off the scene's baseline (the study varies one knob at a time,
   so a preset never combines two of them). Scenes without an entry (the hydrostatic
