@@ -1,0 +1,57 @@
+"""Named presets: ``taichi-mps run SCENE --preset fast|balanced|accurate`` or
+``Simulation(scene, dt, **preset("fast"))``.
+
+Derived from the measured accuracy-against-time fronts of ``taichi-mps study``
+(docs/study_*.md, BENCHMARKS.md "Accuracy against time"), not guessed; DERIVATION names
+the measurements each came from. Two parts:
+
+- PRESETS, for every scene: the PPE solver and tolerance. The fronts are made of
+  resolution and time-step rows (tolerance 1e-3 is on the noise-dominated hydrostatic
+  one only), but the tolerance rows show what it buys: from 1e-3 to 1e-10 the dam-break,
+  pipe and bubble errors moved by less than their resolution errors, from 1e-6 on not
+  at all, while the PPE iterations grow 2-20x.
+- SCENE_PRESETS, for the scenes a study covers: the front's fast / balanced / accurate
+  point, each one knob off the scene's baseline (the study varies one knob at a time,
+  so a preset never combines two of them). Scenes without an entry (the hydrostatic
+  column, whose error statistic is noise-dominated, and the bubble scenes) get the
+  common part only.
+
+``--set`` after a preset overrides it.
+"""
+
+from __future__ import annotations
+
+PRESETS = {
+    "fast": {"solver": "cg", "tolerance": 1e-3},
+    "balanced": {"solver": "cg", "tolerance": 1e-4},
+    "accurate": {"solver": "cg", "tolerance": 1e-6},
+}
+
+SCENE_PRESETS = {
+    "dam_break": {"fast": {"resolution": 10}, "balanced": {"courant": 0.4},
+                  "accurate": {"resolution": 30}},
+    "poiseuille": {"fast": {"dt": 2e-3}, "balanced": {"spacing": 0.2 / 15},
+                   "accurate": {"spacing": 0.01}},
+}
+
+DERIVATION = {
+    "fast": "tolerance 1e-3: rows 'tolerance 0.001' of docs/study_*.md: the error within 0.0003 a "
+            "(dam break) and 0.02 points (pipe, Laplace) of the converged solve, 22-58% fewer PPE "
+            "iterations than 1e-4; dam_break a/l0 = 10 and poiseuille dt = 2e-3 s (0.25 x the "
+            "viscous limit): the cheapest front points, on the fronts of all three study runs",
+    "balanced": "tolerance 1e-4 (the default); dam_break Courant 0.4 (dt = 1 x limit): the front "
+                "point nearest the geometric mean of the fast and accurate errors in all three "
+                "runs; poiseuille l0 = 0.2/15 m: so in runs 2 and 3 (in run 1 the row took 29.5 s "
+                "instead of 11-13 s, timing noise, and fell off the front)",
+    "accurate": "tolerance 1e-6: the loosest at which every case's error equals the direct "
+                "solve's (or 1e-10's) to three digits; dam_break a/l0 = 30 and poiseuille "
+                "l0 = 0.01 m: the most accurate front points of all three runs",
+}
+
+
+def preset(name: str, scene: str | None = None) -> dict:
+    """The settings of preset ``name`` (numerics, and for a studied ``scene``, named by its
+    script's stem, its scene parameters or dt); a ValueError naming the presets otherwise."""
+    if name not in PRESETS:
+        raise ValueError(f"preset must be one of {sorted(PRESETS)}, got {name!r}")
+    return {**PRESETS[name], **SCENE_PRESETS.get(scene, {}).get(name, {})}
