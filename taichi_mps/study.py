@@ -242,8 +242,8 @@ def _laplace_case() -> Case:
                "(the validation runs 0.01 s, shortened here). The project's validated two-fluid "
                "case (rising bubbles are not yet stable, so no terminal-velocity study).",
                "Solver: two fluids need CG (the gas's pressure level is an extra CG unknown), so "
-               "Jacobi and the direct solve are not swept here. R = 10 l0 is unstable "
-               "(BENCHMARKS.md) and not swept.",
+               "Jacobi and the direct solve are not swept here. R = 10 l0, the coarsest "
+               "validated (BENCHMARKS.md), is not swept.",
                f"Time-step limit: the liquid's viscous limit 0.2 l0^2 / nu = {limit:.3g} s at "
                f"R = {cells} l0 (the capillary limit is 2.4e-5 s); baseline dt = 1e-5 s is "
                f"{1e-5 / limit:.2f} of it; the window is kept, so a smaller dt takes more steps. "

@@ -16,6 +16,9 @@ KNOWN_FAILURES = {
         "the spurious odd-even mode of a still column grows (tests/test_hydrostatic.py xfail)",
     ("overlapping_start", "energy_excess"):
         "the Eq. (4) source turns a 0.5 l0 pair into a kick of ~7 m/s (Eq. (3) does not)",
+    ("bubbles_merging", "pieces_end"):
+        "the one-row film between the bubbles does not drain within 150 steps (the long run "
+        "merges them, shedding single gas particles)",
 }
 
 

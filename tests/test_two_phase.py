@@ -133,8 +133,8 @@ def test_resting_bubble_without_forces_stays_at_rest():
 
 
 def test_laplace_jump_at_two_resolutions():
-    """Delta p = sigma / R within 5% with R = 12 and 20 l0 (measured: -2.0% and -2.6%,
-    BENCHMARKS.md); the spurious velocity stays below 1% of sigma / mu."""
+    """Delta p = sigma / R within 5% with R = 12 and 20 l0 (measured over 1000 steps:
+    +1.8% and +0.06%, BENCHMARKS.md); the spurious velocity stays below 1% of sigma / mu."""
     for cells in (12, 20):
         r = vb.laplace(cells=cells, steps=400)
         assert abs(r["error"]) < 0.05, r
