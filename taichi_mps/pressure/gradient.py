@@ -9,8 +9,9 @@ force repulsive and suppresses the tensile clustering of the p_j - p_i form
 (available as gradient = "difference"). Sums run over fluid and wall particles
 (dummies carry no pressure). With two fluids (pressure/two_fluid.py) they take the
 weight of Eq. (8), and each pair's pressure as :meth:`PressureGradient._pressure_seen`
-says (the liquid as a wall for the gas, the gas across the Laplace jump for the liquid). The light loop that
-moves the particles also collects the run's health numbers, so they cost no extra launch.
+says (the liquid as a wall for the gas, the gas across the Laplace jump for the
+liquid). The light loop that moves the particles also collects the run's health
+numbers, so they cost no extra launch.
 """
 
 import taichi as ti
