@@ -28,8 +28,8 @@ the explicit kernel at the step's start positions (re = re_laplacian):
 4. kappa~: the |g| w - weighted mean of kappa over the band, CURVATURE_SMOOTHING times.
 
 The lattice's staircase is the curvature's noise: on a lattice circle of R = 15 l0 the
-liquid band's kappa R scatters by +-0.34 with one smoothing of each, +-0.13 with these
-defaults (+-0.18 with a 0.1 l0 random jitter of the lattice); the mean is 0.97-0.98.
+liquid band's kappa R scatters by +-0.34 with one smoothing of each, +-0.034 with these
+defaults (+-0.057 with a 0.1 l0 random jitter of the lattice); the mean is 1.00-1.01.
 Built only when the scene has two fluids and one of them has sigma > 0.
 """
 
