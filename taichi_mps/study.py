@@ -91,6 +91,17 @@ class Case:
 
 
 # -- the cases ------------------------------------------------------------------------------
+def _solver_variants() -> list:
+    """Jacobi (its first solve from rest needs ~6000 iterations: cap raised) and the
+    direct reference; one fluid only."""
+    return [Variant("solver", "jacobi", {"solver": "jacobi", "max_iterations": 100_000}),
+            Variant("solver", "direct", {"solver": "direct"})]
+
+
+def _tolerance_variants() -> list:
+    return [Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6, 1e-8, 1e-10)]
+
+
 def _hydrostatic_case() -> Case:
     from . import validation
 
@@ -105,9 +116,8 @@ def _hydrostatic_case() -> Case:
     base = {"spacing": spacing, "until": 0.6, "settle": 0.3, "samples": 30, "dt": 5e-4}
     variants = [
         *(Variant("resolution", f"l0 = {s:.3g} m", {"spacing": s}) for s in (0.02, 0.2 / 30, 0.005)),
-        Variant("solver", "jacobi", {"solver": "jacobi", "max_iterations": 100_000}),
-        Variant("solver", "direct", {"solver": "direct"}),
-        *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6, 1e-8, 1e-10)),
+        *_solver_variants(),
+        *_tolerance_variants(),
         Variant("source_term", "standard", {"source_term": "standard"}),
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (1.0, 0.6, 0.15)),
@@ -151,9 +161,8 @@ def _dam_break_case() -> Case:
     base = {"resolution": 20}
     variants = [
         *(Variant("resolution", f"a/l0 = {n}", {"resolution": n}) for n in (10, 15, 30, 40)),
-        Variant("solver", "jacobi", {"solver": "jacobi", "max_iterations": 100_000}),
-        Variant("solver", "direct", {"solver": "direct"}),
-        *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6, 1e-8, 1e-10)),
+        *_solver_variants(),
+        *_tolerance_variants(),
         Variant("source_term", "mixed", {"source_term": "mixed"}),
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {c / 0.4:g} x limit", {"courant": c}) for c in (0.4, 0.1)),
@@ -189,9 +198,8 @@ def _poiseuille_case() -> Case:
     base = {"spacing": spacing, "dt": 2e-4}
     variants = [
         *(Variant("resolution", f"l0 = {s:.4g} m", {"spacing": s}) for s in (0.04, 0.2 / 15, 0.01)),
-        Variant("solver", "jacobi", {"solver": "jacobi", "max_iterations": 100_000}),
-        Variant("solver", "direct", {"solver": "direct"}),
-        *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6, 1e-8, 1e-10)),
+        *_solver_variants(),
+        *_tolerance_variants(),
         Variant("source_term", "mixed", {"source_term": "mixed"}),
         Variant("source_term", "standard", {"source_term": "standard"}),
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
@@ -229,7 +237,7 @@ def _laplace_case() -> Case:
     base = {"cells": cells, "dt": 1e-5}
     variants = [
         *(Variant("resolution", f"R = {n} l0", {"cells": n}) for n in (12, 20)),
-        *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6, 1e-8, 1e-10)),
+        *_tolerance_variants(),
         Variant("source_term", "standard", {"source_term": "standard"}),
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (0.9, 0.25)),
