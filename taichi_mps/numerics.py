@@ -53,6 +53,7 @@ class Numerics:
     courant_limit: float = 0.4       # the run stops when max|u| dt / l0 exceeds it
     viscous_limit: float = 0.2       # dt must satisfy dt <= viscous_limit l0^2 / nu_max
     neighbor_skin: float = 0.4       # l0; Verlet-list margin, rebuilt when a particle moves skin/2
+    curvature_smoothing: int = 16    # passes over the interface curvature (surface_tension.py)
 
     RANGES = {
         "re_number_density": (1.5, 4.5),
@@ -72,6 +73,7 @@ class Numerics:
         "courant_limit": (1e-3, 1.0),
         "viscous_limit": (1e-3, 1.0),
         "neighbor_skin": (0.0, 2.0),
+        "curvature_smoothing": (0, 64),
     }
     CHOICES = {"source_term": SOURCE_TERMS, "solver": SOLVERS, "gradient": GRADIENTS}
 
@@ -80,9 +82,11 @@ class Numerics:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not (lo <= v <= hi):
                 raise ValueError(f"numerics {name} must be a number in [{lo}, {hi}], got {v!r}")
-        if float(self.max_iterations) != int(self.max_iterations):
-            raise ValueError(f"numerics max_iterations must be a whole number, got {self.max_iterations!r}")
-        self.max_iterations = int(self.max_iterations)
+        for name in ("max_iterations", "curvature_smoothing"):
+            v = getattr(self, name)
+            if float(v) != int(v):
+                raise ValueError(f"numerics {name} must be a whole number, got {v!r}")
+            setattr(self, name, int(v))
         for name, allowed in self.CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"numerics {name} must be one of {allowed}, got {getattr(self, name)!r}")

@@ -121,7 +121,8 @@ class Simulation:
                                               two_fluid=coupling is not None))
         if SurfaceTension.wanted(scene):
             explicit_effects.append(SurfaceTension(self.particles, self.neighbors, self.lattice,
-                                                   fluids, coupling))
+                                                   fluids, coupling,
+                                                   self.numerics.curvature_smoothing))
         self.explicit = ExplicitStage(self.particles, self.neighbors, explicit_effects)
         self.collision = None
         if Collision.wanted(self.numerics):

@@ -25,7 +25,8 @@ the explicit kernel at the step's start positions (re = re_laplacian):
 3. Curvature kappa_i = -(d - 1) sum_j (n_j - n_i).r_ij w / r^2 / sum_j (1 - (e_ij.n_i)^2) w
    over the band neighbours: normalised by the tangential moment of the neighbours
    present, it is 1/R on a circle (2/R on a sphere).
-4. kappa~: the |g| w - weighted mean of kappa over the band, CURVATURE_SMOOTHING times.
+4. kappa~: the |g| w - weighted mean of kappa over the band, ``curvature_smoothing``
+   times (a numerics setting).
 
 The lattice's staircase is the curvature's noise: on a lattice circle of R = 15 l0 the
 liquid band's kappa R scatters by +-0.34 with one smoothing of each, +-0.034 with these
@@ -41,14 +42,13 @@ from ..runtime import REAL
 
 NORMAL_THRESHOLD = 0.02    # |grad c~| l0 below which a particle has no normal
 COLOUR_SMOOTHING = 2       # Shepard passes over the colour
-CURVATURE_SMOOTHING = 16   # |g|-weighted passes over the curvature
 
 
 @ti.data_oriented
 class SurfaceTension:
     name = "surface_tension"
 
-    def __init__(self, particles, neighbors, lattice, fluids, coupling):
+    def __init__(self, particles, neighbors, lattice, fluids, coupling, curvature_smoothing):
         self.p, self.nb, self.lat, self.coupling = particles, neighbors, lattice, coupling
         self.gas, self.liquid = coupling.gas, coupling.liquid
         self.sigma = fluids[self.liquid].surface_tension or fluids[self.gas].surface_tension
@@ -62,7 +62,7 @@ class SurfaceTension:
         colour = [None] + [ti.field(REAL, cap) for _ in range(min(COLOUR_SMOOTHING, 2))]
         colour_chain = [colour[0]] + [colour[1 + k % 2] for k in range(COLOUR_SMOOTHING)]
         kappa = [self.curvature] + [ti.field(REAL, cap) for _ in range(2)]
-        kappa_chain = [kappa[0]] + [kappa[1 + k % 2] for k in range(CURVATURE_SMOOTHING)]
+        kappa_chain = [kappa[0]] + [kappa[1 + k % 2] for k in range(curvature_smoothing)]
         self.smooth_colour, self.smoothed_curvature = colour_chain[-1], kappa_chain[-1]
         self.passes = (
             *[self._colour_pass(a, b) for a, b in zip(colour_chain[:-1], colour_chain[1:], strict=True)],
