@@ -204,8 +204,10 @@ def cmd_validate(args) -> int:
         for case in args.cases or ("ellipsoidal", "sphere", "sphere-cap"):
             results.append(validation_bubbles.bubble_rise(
                 case=case, until=args.until or 0.2, out=out, **settings))
-            print(json.dumps({k: v for k, v in results[-1].items() if k not in ("t", "velocity")}))
-        print(f"wrote {validation_bubbles.shapes_figure(results, out)}")
+            print(json.dumps({k: v for k, v in results[-1].items()
+                              if k not in ("t", "velocity", "volume", "aspect")}))
+        print(f"wrote {validation_bubbles.shapes_figure(results, out)} and "
+              f"{validation_bubbles.velocity_figure(results, out)}")
     else:
         runs = validation.dam_break(resolutions=args.resolutions or (20, 40),
                                     until=args.until or 1.0, out=out, **settings)

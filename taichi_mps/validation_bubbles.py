@@ -141,7 +141,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         writer = FrameWriter(sim, out / case, color="kind", video=True)
         writer.write()
     volume0 = gas_volume(sim.state(), sim.lattice.n0, sim.spacing)
-    t, y, volume = [], [], []
+    t, y, volume, aspect = [], [], [], []
     surface = module.DEPTH
     every_steps = max(1, int(round(every / sim.dt)))
     frame_steps = max(1, int(round(0.005 / sim.dt)))
@@ -158,6 +158,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
             t.append(sim.time)
             y.append(float(s["position"][is_gas, 1].mean()))
             volume.append(gas_volume(s, sim.lattice.n0, sim.spacing) / volume0)
+            aspect.append(aspect_ratio(s))
             top = float(s["position"][is_gas, 1].max())
             if top > surface - 0.5 * d:   # near the free surface: no longer rising freely
                 stopped = "surface"
@@ -190,7 +191,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         "aspect_ratio": aspect_ratio(state), "pieces": gas_pieces(state, sim.spacing),
         "volume_min": float(np.min(volume)), "volume_max": float(np.max(volume)),
         "time": float(t[-1]), "stopped_by": stopped, "steps": sim.step_count,
-        "t": t.tolist(), "velocity": v.tolist(),
+        "t": t.tolist(), "velocity": v.tolist(), "volume": volume, "aspect": aspect,
     }
     if out is not None:
         np.savez_compressed(out / f"{case}_final.npz", **state)
@@ -202,9 +203,29 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
                title=f"{case}: d = {d * 1e3:.1f} mm, Eo = {result['eotvos']:.2g}, "
                      f"M = {result['morton']:.2g}")
         ax.legend()
-        _save(fig, out, f"{case}_velocity", {k: v for k, v in result.items()
-                                             if k not in ("t", "velocity")})
+        _save(fig, out, f"{case}_velocity", result)
     return result
+
+
+def velocity_figure(results: list, out) -> Path:
+    """The rise velocities of all cases against time, over Tomiyama's (3D) terminal
+    velocity, the window the terminal velocity is taken over marked: out/velocity.png."""
+    out = Path(out)
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for r in results:
+        t, v = np.array(r["t"]), np.array(r["velocity"]) / r["tomiyama_velocity"]
+        line, = ax.plot(t, v, label=f"{r['case']} ({r['terminal_velocity']:.3f} m/s"
+                                    f"{'' if r['terminal'] else ', not terminal'})")
+        last = t >= t[0] + 2.0 / 3.0 * (t[-1] - t[0])
+        ax.plot(t[last], np.full(last.sum(), r["error"] + 1.0), color=line.get_color(), lw=3,
+                alpha=0.5)
+    ax.axhline(1.0, color="k", ls="--", lw=0.8, label="Tomiyama et al. 1998 (3D)")
+    ax.set(xlabel="t [s]", ylabel="rise velocity / Tomiyama's terminal velocity",
+           title="MPS (2D) bubble rise; thick: the terminal-velocity window")
+    ax.legend(fontsize=8)
+    _save(fig, out, "velocity")
+    return out / "velocity.png"
 
 
 def shapes_figure(results: list, out) -> Path:

@@ -192,3 +192,4 @@ def test_bubble_rise_validation_writes_its_outputs(tmp_path):
                  "sphere-cap/frame_00000.png", "sphere-cap/video.mp4"):
         assert (tmp_path / name).stat().st_size > 0
     assert vb.shapes_figure([r], tmp_path).stat().st_size > 0
+    assert vb.velocity_figure([r], tmp_path).stat().st_size > 0
