@@ -33,7 +33,8 @@ GAS_DENSITY, GAS_VISCOSITY = 1.25, 1.44e-5
 WIDTH, DEPTH = 0.036, 0.048
 
 PARAMETERS = {"case": "ellipsoidal", "spacing": 2.0e-4, "dt": 1.0e-5,
-              "gas_density": GAS_DENSITY, "diameter": None, "center_height": None}
+              "gas_density": GAS_DENSITY, "diameter": None, "center_height": None,
+              "wall_layers": 4}
 RUN = {"until": 0.2, "every": 0.005, "color": "kind"}
 
 
@@ -44,7 +45,7 @@ def bubble_diameter(case: str, gas_density: float = GAS_DENSITY) -> float:
 
 
 def build(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, gas_density=GAS_DENSITY,
-          diameter=None, center_height=None):
+          diameter=None, center_height=None, wall_layers=4):
     if case not in CASES:
         raise ValueError(f"case must be one of {sorted(CASES)}, got {case!r}")
     d = diameter or bubble_diameter(case, gas_density)
@@ -54,7 +55,7 @@ def build(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, gas_density=GAS_DENSITY
                        surface_tension=c["surface_tension"])
     gas = mps.Fluid("gas", density=gas_density, kinematic_viscosity=GAS_VISCOSITY)
     scene = mps.Scene(dim=2, spacing=spacing)
-    scene.tank(lo=(0.0, 0.0), hi=(WIDTH, DEPTH + 4 * spacing))
+    scene.tank(lo=(0.0, 0.0), hi=(WIDTH, DEPTH + 4 * spacing), wall_layers=wall_layers)
     scene.block(liquid, lo=(0.0, 0.0), hi=(WIDTH, DEPTH))
     y0 = center_height or max(0.010, 0.5 * d + 0.004)
     scene.bubble(gas, center=(0.5 * WIDTH, y0), radius=0.5 * d)

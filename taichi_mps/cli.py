@@ -320,10 +320,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     study = sub.add_parser("study", help="accuracy against wall time: sweep the numerical knobs "
                                          "(CSV, table, Pareto plot), or cost against size (scaling)")
-    study.add_argument("case", choices=["hydrostatic", "poiseuille", "dam_break", "laplace", "scaling"])
+    study.add_argument("case", choices=["hydrostatic", "poiseuille", "dam_break", "laplace",
+                                        "bubble_rise", "scaling"])
     study.add_argument("--knobs", nargs="+", metavar="KNOB",
                        help="only these knobs (resolution solver tolerance source_term wall_layers "
-                            "time_step; default all)")
+                            "time_step curvature_smoothing; default all)")
     study.add_argument("--out", default="docs", help="output folder (default docs/)")
     study.add_argument("--resolutions", type=int, nargs="+", help="scaling: dam-break a/l0 values")
     study.add_argument("--steps", type=int, default=150, help="scaling: timed steps per size")

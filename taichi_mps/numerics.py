@@ -53,7 +53,7 @@ class Numerics:
     courant_limit: float = 0.4       # the run stops when max|u| dt / l0 exceeds it
     viscous_limit: float = 0.2       # dt must satisfy dt <= viscous_limit l0^2 / nu_max
     neighbor_skin: float = 0.4       # l0; Verlet-list margin, rebuilt when a particle moves skin/2
-    curvature_smoothing: int = 16    # passes over the interface curvature (surface_tension.py)
+    curvature_smoothing: int = 8     # passes over the interface curvature (surface_tension.py)
 
     RANGES = {
         "re_number_density": (1.5, 4.5),

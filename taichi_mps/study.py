@@ -39,7 +39,7 @@ PRECISION_NOTE = ("Precision is not swept: every particle field and the PPE are 
                   "(runtime.REAL); f32 stalls CG near a relative residual of 1e-5 (DESIGN.md), "
                   "above most tolerances swept here, and there is no f32 switch.")
 KNOB_ORDER = ("baseline", "resolution", "solver", "tolerance", "source_term", "wall_layers",
-              "time_step", "reference")
+              "time_step", "curvature_smoothing", "reference")
 
 
 def pareto_front(costs, errors) -> list[int]:
@@ -258,8 +258,67 @@ def _laplace_case() -> Case:
                "The resolution runs keep dt = 1e-5 s."])
 
 
+def _bubble_rise_case() -> Case:
+    from . import validation_bubbles
+
+    case, until = "ellipsoidal", 0.1
+    finest = {"spacing": 2.5e-4, "dt": 2e-5}
+    spacing = 4e-4
+    liquid = {"density": 71.25, "surface_tension": 10.66e-3}
+    limit = math.sqrt((liquid["density"] + 1.25) * spacing**3 / (4 * math.pi * liquid["surface_tension"]))
+
+    def rise(settings):
+        return validation_bubbles.bubble_rise(case=case, until=until, **settings)
+
+    def reference():
+        return rise(finest)
+
+    def measure(settings, reference=None):
+        r = rise(settings)
+        if r["stopped_by"] != "time":
+            raise SimulationError(r["stopped_by"])
+        v_ref = reference["terminal_velocity"]
+        return {"error": abs(r["terminal_velocity"] / v_ref - 1.0),
+                "terminal_velocity": r["terminal_velocity"], "window_drift": r["window_drift"],
+                "vs_tomiyama": r["error"], "aspect_ratio": r["aspect_ratio"],
+                "volume_change": max(abs(r["volume_min"] - 1.0), abs(r["volume_max"] - 1.0)),
+                "pieces": r["pieces"], **_cost(r)}
+
+    base = {"spacing": spacing, "dt": 1e-4}
+    variants = [
+        *(Variant("resolution", f"l0 = {s:.3g} m", {"spacing": s}) for s in (5e-4, 3.2e-4)),
+        Variant("resolution", "l0 = 2.5e-4 m (dt 5e-5)", {"spacing": 2.5e-4, "dt": 5e-5}),
+        *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6)),
+        Variant("source_term", "standard", {"source_term": "standard"}),
+        Variant("wall_layers", "1 layer", {"wall_layers": 1}),
+        *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (0.9, 0.25)),
+        *(Variant("curvature_smoothing", f"{n} passes", {"curvature_smoothing": n}) for n in (4, 16)),
+    ]
+    return Case(
+        "bubble_rise", f"|V / V_ref - 1|, V the terminal rise velocity (mean over the last third "
+                       f"of t = 0-{until} s) against the project's own finest run",
+        base, variants, measure, reference=reference,
+        metrics=("terminal_velocity", "window_drift", "vs_tomiyama", "aspect_ratio",
+                 "volume_change", "pieces"),
+        notes=[f"The paper's ellipsoidal case (scenes/bubble_rise.py: d = 6.8 mm, Eo = 3, "
+               f"M = 3.1e-9, rho 71.25 / 1.25, nu_l = 5.75e-6), 2D, from rest to t = {until} s; "
+               "the terminal velocity is the mean over the last third, window_drift the change "
+               "between its halves (terminal when < 3%).",
+               f"Reference: the project's own finest affordable run, l0 = {finest['spacing']} m, "
+               f"dt = {finest['dt']} s (the paper's l0 = 2e-4 m costs ~40 min per 0.1 s here); its "
+               "own resolution error is not known. vs_tomiyama: the signed error against "
+               "Tomiyama et al.'s (1998) 3D correlation, 0.277 m/s; most of it is 2D against 3D "
+               "(BENCHMARKS.md), not numerics, so it is a column, not the error.",
+               f"Time-step limit: the capillary limit sqrt((rho_l + rho_g) l0^3 / (4 pi sigma)) = "
+               f"{limit:.3g} s at l0 = {spacing} m; the baseline dt = 1e-4 s is {1e-4 / limit:.2f} "
+               "of it. The resolution runs keep dt = 1e-4 s except l0 = 2.5e-4 m, where it is over "
+               "that limit (9.2e-5 s).",
+               "Solver: two fluids need CG, so Jacobi and the direct solve are not swept. A run "
+               "that stops before t_end (Courant limit, a blow-up) has no error and is listed."])
+
+
 CASES = {"hydrostatic": _hydrostatic_case, "poiseuille": _poiseuille_case,
-         "dam_break": _dam_break_case, "laplace": _laplace_case}
+         "dam_break": _dam_break_case, "laplace": _laplace_case, "bubble_rise": _bubble_rise_case}
 
 
 def _cost(r: dict) -> dict:
@@ -408,7 +467,7 @@ def _plot(path: Path, case: Case, rows: list, front: list, picks: dict) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     knobs = [k for k in KNOB_ORDER if any(r["knob"] == k for r in rows)]
-    markers = dict(zip(KNOB_ORDER, "o^sDvP*X", strict=True))   # the same in every case
+    markers = dict(zip(KNOB_ORDER, "o^sDvP*hX", strict=True))   # the same in every case
     for knob in knobs:
         pts = [r for r in rows if r["knob"] == knob and r["status"] == "ok"
                and r["error"] > 0 and math.isfinite(r["error"])]

@@ -146,9 +146,10 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
     every_steps = max(1, int(round(every / sim.dt)))
     frame_steps = max(1, int(round(0.005 / sim.dt)))
     stopped = "time"
+    cost = StepCost(sim)
     while sim.time < until - 1e-12:
         try:
-            sim.step()
+            cost.step()
         except SimulationError as error:   # keep what was measured and written so far
             stopped = f"error: {error}"
             break
@@ -191,6 +192,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         "aspect_ratio": aspect_ratio(state), "pieces": gas_pieces(state, sim.spacing),
         "volume_min": float(np.min(volume)), "volume_max": float(np.max(volume)),
         "time": float(t[-1]), "stopped_by": stopped, "steps": sim.step_count,
+        **cost.result(),
         "t": t.tolist(), "velocity": v.tolist(), "volume": volume, "aspect": aspect,
     }
     if out is not None:
@@ -228,19 +230,25 @@ def velocity_figure(results: list, out) -> Path:
     return out / "velocity.png"
 
 
-def shapes_figure(results: list, out) -> Path:
-    """The terminal shapes side by side, like the paper's Fig. 2: out/shapes.png."""
+def shapes_figure(results: list, out, at: dict | None = None) -> Path:
+    """The shapes side by side, like the paper's Fig. 2: out/shapes.png. Each case's
+    final state, or, for a case named in ``at`` ({case: t}), the frame snapshot nearest
+    t (a run that broke down: its shape before it did)."""
     out = Path(out)
     plt = _plt()
     fig, axes = plt.subplots(1, len(results), figsize=(4 * len(results), 4))
     for ax, r in zip(np.atleast_1d(axes), results, strict=True):
         s = np.load(out / f"{r['case']}_final.npz")
+        if at and r["case"] in at:
+            snapshots = [np.load(f) for f in sorted((out / r["case"]).glob("snapshot_*.npz"))]
+            s = min(snapshots, key=lambda q: abs(float(q["time"]) - at[r["case"]]))
         is_gas = (s["kind"] == Kind.FLUID) & (s["fluid"] == 1)
         x = s["position"][is_gas]
         c = x.mean(axis=0)
         ax.plot((x[:, 0] - c[0]) * 1e3, (x[:, 1] - c[1]) * 1e3, ".", ms=3)
         ax.set_aspect("equal")
-        ax.set(title=f"{r['case']}: E = {r['aspect_ratio']:.2f}\nV = {r['terminal_velocity']:.3f}"
-                     f" m/s ({r['error']:+.0%} vs Tomiyama)", xlabel="x [mm]", ylabel="y [mm]")
+        ax.set(title=f"{r['case']}, t = {float(s['time']):.3f} s: E = {aspect_ratio(s):.2f}\n"
+                     f"V = {r['terminal_velocity']:.3f} m/s ({r['error']:+.0%} vs Tomiyama)",
+               xlabel="x [mm]", ylabel="y [mm]")
     _save(fig, out, "shapes")
     return out / "shapes.png"

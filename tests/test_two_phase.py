@@ -107,7 +107,7 @@ def test_curvature_of_a_lattice_circle():
     mean = np.sum(kappa[band] * g[band]) / np.sum(g[band])
     assert mean * 1.5e-3 == pytest.approx(1.0, abs=0.10)
     # The jump the liquid sees: sigma times the smoothed curvature, whose lattice noise
-    # (+-24% per particle before smoothing) is down to +-0.3% (measured)
+    # (+-24% per particle before smoothing) is down to +-1.4% with the 8 default passes
     jump = sim.poisson.coupling.jump.to_numpy()[:n]
     liquid_band = jump != 0.0
     assert liquid_band.sum() > 100
@@ -134,7 +134,7 @@ def test_resting_bubble_without_forces_stays_at_rest():
 
 def test_laplace_jump_at_two_resolutions():
     """Delta p = sigma / R within 5% with R = 12 and 20 l0 (measured over 1000 steps:
-    +1.8% and +0.06%, BENCHMARKS.md); the spurious velocity stays below 1% of sigma / mu."""
+    +1.5% and -0.24%, BENCHMARKS.md); the spurious velocity stays below 1% of sigma / mu."""
     for cells in (12, 20):
         r = vb.laplace(cells=cells, steps=400)
         assert abs(r["error"]) < 0.05, r
