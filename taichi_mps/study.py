@@ -262,7 +262,7 @@ def _bubble_rise_case() -> Case:
     from . import validation_bubbles
 
     case, until = "ellipsoidal", 0.1
-    finest = {"spacing": 2.5e-4, "dt": 2e-5}
+    finest = {"spacing": 2.5e-4, "dt": 5e-5}
     spacing = 4e-4
     liquid = {"density": 71.25, "surface_tension": 10.66e-3}
     limit = math.sqrt((liquid["density"] + 1.25) * spacing**3 / (4 * math.pi * liquid["surface_tension"]))
@@ -286,8 +286,7 @@ def _bubble_rise_case() -> Case:
 
     base = {"spacing": spacing, "dt": 1e-4}
     variants = [
-        *(Variant("resolution", f"l0 = {s:.3g} m", {"spacing": s}) for s in (5e-4, 3.2e-4)),
-        Variant("resolution", "l0 = 2.5e-4 m (dt 5e-5)", {"spacing": 2.5e-4, "dt": 5e-5}),
+        *(Variant("resolution", f"l0 = {s:.3g} m", {"spacing": s}) for s in (5e-4, 3e-4)),
         *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6)),
         Variant("source_term", "standard", {"source_term": "standard"}),
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
@@ -311,8 +310,8 @@ def _bubble_rise_case() -> Case:
                "(BENCHMARKS.md), not numerics, so it is a column, not the error.",
                f"Time-step limit: the capillary limit sqrt((rho_l + rho_g) l0^3 / (4 pi sigma)) = "
                f"{limit:.3g} s at l0 = {spacing} m; the baseline dt = 1e-4 s is {1e-4 / limit:.2f} "
-               "of it. The resolution runs keep dt = 1e-4 s except l0 = 2.5e-4 m, where it is over "
-               "that limit (9.2e-5 s).",
+               "of it. The resolution runs keep dt = 1e-4 s; at the reference's l0 = 2.5e-4 m it is "
+               "over the capillary limit (9.2e-5 s), hence dt = 5e-5 s there.",
                "Solver: two fluids need CG, so Jacobi and the direct solve are not swept. A run "
                "that stops before t_end (Courant limit, a blow-up) has no error and is listed."])
 
@@ -340,6 +339,9 @@ def _run_one(case: Case, variant: Variant, reference) -> dict:
         row.update(case.measure(settings, reference))
     except SimulationError as e:
         row.update({"status": f"stopped: {e}", "error": math.nan, "wall_seconds": math.nan})
+    except Exception as e:   # a setting the case cannot take: listed, the other runs kept
+        row.update({"status": f"failed: {type(e).__name__}: {e}", "error": math.nan,
+                    "wall_seconds": math.nan})
     row["total_seconds"] = time.perf_counter() - t0
     print(f"  {variant.knob:12s} {variant.label:24s} error {row['error']:.4g}  "
           f"wall {row['wall_seconds']:.2f} s  {row['status'][:90]}", flush=True)

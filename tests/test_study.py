@@ -88,3 +88,19 @@ def test_bad_preset_names_the_allowed_ones(monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
     assert cli.main(["run", "scenes/dam_break.py", "--preset", "turbo", "--no-progress"]) == 2
     assert "preset must be one of ['accurate', 'balanced', 'fast'], got 'turbo'" in capsys.readouterr().err
+
+
+def test_a_run_that_fails_is_listed_and_the_others_kept():
+    """A setting a case cannot take (here a spacing the tank is not a whole number of) is a
+    row with its error, not the end of the study and of the runs before it."""
+    def measure(settings, reference=None):
+        if settings["spacing"] > 1.0:
+            raise ValueError("spacing must divide the tank")
+        return {"error": 0.1, "wall_seconds": 1.0, "steps_per_s": 1.0, "ppe_iterations": 1,
+                "particles": 1}
+
+    case = study.Case("toy", "error", {"spacing": 0.5}, [], measure)
+    bad = study._run_one(case, study.Variant("resolution", "too coarse", {"spacing": 2.0}), None)
+    assert bad["status"].startswith("failed: ValueError") and np.isnan(bad["error"])
+    good = study._run_one(case, study.Variant("baseline", "baseline", {}), None)
+    assert good["status"] == "ok" and good["error"] == 0.1
