@@ -102,6 +102,14 @@ def _tolerance_variants() -> list:
     return [Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6, 1e-8, 1e-10)]
 
 
+def _two_fluid_variants(limit: float) -> list:
+    """The knobs the two two-fluid cases share: Eq. (4), the single-layer wall and dt at
+    0.9 and 0.25 of the case's limit."""
+    return [Variant("source_term", "standard", {"source_term": "standard"}),
+            Variant("wall_layers", "1 layer", {"wall_layers": 1}),
+            *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (0.9, 0.25))]
+
+
 def _hydrostatic_case() -> Case:
     from . import validation
 
@@ -238,9 +246,7 @@ def _laplace_case() -> Case:
     variants = [
         *(Variant("resolution", f"R = {n} l0", {"cells": n}) for n in (12, 20)),
         *_tolerance_variants(),
-        Variant("source_term", "standard", {"source_term": "standard"}),
-        Variant("wall_layers", "1 layer", {"wall_layers": 1}),
-        *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (0.9, 0.25)),
+        *_two_fluid_variants(limit),
     ]
     return Case(
         "laplace", "|jump / (sigma/R) - 1| of the resting bubble", base, variants, measure,
@@ -288,9 +294,7 @@ def _bubble_rise_case() -> Case:
     variants = [
         *(Variant("resolution", f"l0 = {s:.3g} m", {"spacing": s}) for s in (5e-4, 3e-4)),
         *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6)),
-        Variant("source_term", "standard", {"source_term": "standard"}),
-        Variant("wall_layers", "1 layer", {"wall_layers": 1}),
-        *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (0.9, 0.25)),
+        *_two_fluid_variants(limit),
         *(Variant("curvature_smoothing", f"{n} passes", {"curvature_smoothing": n}) for n in (4, 16)),
     ]
     return Case(
