@@ -114,6 +114,12 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
 
 
 # -- bubble rise -----------------------------------------------------------------------
+def terminal_window(t: np.ndarray) -> np.ndarray:
+    """Terminal: the mean rise velocity over the last third of the run (this mask); it is
+    called terminal when the means of the two halves of that window differ by < 3%."""
+    return t >= t[0] + 2.0 / 3.0 * (t[-1] - t[0])
+
+
 def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=0.001,
                 out=None, frames=True, **settings) -> dict:
     """Run scenes/bubble_rise.py: rise velocity of the gas centroid against time, the
@@ -170,9 +176,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         writer.close()
     t, y = np.array(t), np.array(y)
     v = np.gradient(y, t)
-    # Terminal: the mean rise velocity over the last third; it is called terminal when
-    # the means of the two halves of that window differ by less than 3%.
-    last = t >= t[0] + 2.0 / 3.0 * (t[-1] - t[0])
+    last = terminal_window(t)
     window = v[last]
     half = len(window) // 2
     v_terminal = float(window.mean())
@@ -219,7 +223,7 @@ def velocity_figure(results: list, out) -> Path:
         t, v = np.array(r["t"]), np.array(r["velocity"]) / r["tomiyama_velocity"]
         line, = ax.plot(t, v, label=f"{r['case']} ({r['terminal_velocity']:.3f} m/s"
                                     f"{'' if r['terminal'] else ', not terminal'})")
-        last = t >= t[0] + 2.0 / 3.0 * (t[-1] - t[0])
+        last = terminal_window(t)
         ax.plot(t[last], np.full(last.sum(), r["error"] + 1.0), color=line.get_color(), lw=3,
                 alpha=0.5)
     ax.axhline(1.0, color="k", ls="--", lw=0.8, label="Tomiyama et al. 1998 (3D)")

@@ -32,8 +32,9 @@ The lattice's staircase is the curvature's noise: on a lattice circle of R = 15 
 jump the liquid band sees, over sigma / R, is 0.88 +- 0.24 unsmoothed, 0.995 +- 0.014
 (0.965-1.021) with 8 passes, 1.002 +- 0.003 with 16. 8 is the default: 16 also smooths
 away the restoring force of shorter interface waves, and a rising bubble in the paper's
-thin liquid broke at t = 0.081 s with 16 where with 8 it reaches its terminal velocity
-(BENCHMARKS.md, "rising bubbles"); the resting bubble there stays at rest with both.
+thin liquid broke at t = 0.081 s with 16, at 0.145 s with 8, after a 0.16-0.18 m/s
+plateau (BENCHMARKS.md, "rising bubbles"); the resting bubble there stays at rest with
+both.
 Built only when the scene has two fluids and one of them has sigma > 0.
 """
 
