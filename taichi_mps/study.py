@@ -281,8 +281,8 @@ def _bubble_rise_case() -> Case:
 
     def measure(settings, reference=None):
         r = rise(settings)
-        if r["stopped_by"] != "time":
-            raise SimulationError(r["stopped_by"])
+        if r["stopped_by"] != "time":   # bubble_rise keeps a run that stopped: no error then
+            return {"status": f"stopped: {r['stopped_by']}", "error": math.nan, **_cost(r)}
         v_ref = reference["terminal_velocity"]
         return {"error": abs(r["terminal_velocity"] / v_ref - 1.0),
                 "terminal_velocity": r["terminal_velocity"], "window_drift": r["window_drift"],

@@ -104,3 +104,19 @@ def test_a_run_that_fails_is_listed_and_the_others_kept():
     assert bad["status"].startswith("failed: ValueError") and np.isnan(bad["error"])
     good = study._run_one(case, study.Variant("baseline", "baseline", {}), None)
     assert good["status"] == "ok" and good["error"] == 0.1
+
+
+def test_a_bubble_run_that_stops_early_is_a_stopped_row(monkeypatch):
+    """bubble_rise keeps a run that hit a limit and says so; the study lists it as stopped
+    (an earlier version raised a malformed SimulationError there)."""
+    from taichi_mps import validation_bubbles
+
+    def stopped(**settings):
+        return {"stopped_by": "error: step 242: Courant number 65.1", "wall_seconds": 1.0,
+                "steps_per_s": 240.0, "ppe_iterations": 50.0, "particles": 8352}
+
+    monkeypatch.setattr(validation_bubbles, "bubble_rise", stopped)
+    case = study.CASES["bubble_rise"]()
+    row = study._run_one(case, case.variants[0], {"terminal_velocity": 0.17})
+    assert row["status"] == "stopped: error: step 242: Courant number 65.1"
+    assert np.isnan(row["error"]) and row["wall_seconds"] == 1.0
