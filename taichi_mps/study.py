@@ -375,6 +375,7 @@ def run_study(case: Case, out="docs", knobs=None, command: str = "") -> dict:
         reference = case.reference()
         rows.append({"knob": "reference", "setting": "finest run", "settings": "{}",
                      "status": "reference", "error": math.nan, **_cost(reference),
+                     **{k: reference[k] for k in case.metrics if k in reference},
                      "total_seconds": time.perf_counter() - r0})
     runs = [Variant("baseline", "baseline", {}), *variants, Variant("baseline", "baseline (repeat)", {})]
     rows += [_run_one(case, v, reference) for v in runs]
