@@ -206,7 +206,9 @@ def cmd_validate(args) -> int:
                 case=case, until=args.until or 0.2, out=out, **settings))
             print(json.dumps({k: v for k, v in results[-1].items()
                               if k not in ("t", "velocity", "volume", "aspect")}))
-        print(f"wrote {validation_bubbles.shapes_figure(results, out)} and "
+        # a run that broke down: its shape 10 ms before, not the broken state
+        before = {r["case"]: r["time"] - 0.01 for r in results if r["stopped_by"].startswith("error")}
+        print(f"wrote {validation_bubbles.shapes_figure(results, out, at=before)} and "
               f"{validation_bubbles.velocity_figure(results, out)}")
     else:
         runs = validation.dam_break(resolutions=args.resolutions or (20, 40),
