@@ -266,12 +266,15 @@ def _laplace_case() -> Case:
 
 def _bubble_rise_case() -> Case:
     from . import validation_bubbles
+    from .cli import load_scene_module
+    from .validation import SCENES
 
     case, until = "ellipsoidal", 0.1
     finest = {"spacing": 2.5e-4, "dt": 5e-5}
     spacing = 4e-4
-    liquid = {"density": 71.25, "surface_tension": 10.66e-3}
-    limit = math.sqrt((liquid["density"] + 1.25) * spacing**3 / (4 * math.pi * liquid["surface_tension"]))
+    scene = load_scene_module(SCENES / "bubble_rise.py")
+    rho_l, sigma = scene.CASES[case]["liquid_density"], scene.CASES[case]["surface_tension"]
+    limit = math.sqrt((rho_l + scene.GAS_DENSITY) * spacing**3 / (4 * math.pi * sigma))
 
     def rise(settings):
         return validation_bubbles.bubble_rise(case=case, until=until, **settings)
