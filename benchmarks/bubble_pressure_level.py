@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 import taichi_mps as mps
+from taichi_mps import validation_bubbles as vb
 from taichi_mps.cli import _value, load_scene_module
 
 SCENE = Path(__file__).resolve().parents[1] / "scenes" / "bubble_rise.py"
@@ -47,7 +48,7 @@ def main(argv=None) -> int:
     sim = mps.Simulation(scene, dt=numerics.pop("dt"), **numerics)
     s = sim.state()
     probe = int(np.argmin(np.linalg.norm(s["position"] - PROBE, axis=1)))
-    gas = (s["kind"] == 0) & (s["fluid"] == 1)
+    gas, _ = vb.gas_state(s)   # the gas's fluid particles, as the validation counts them
     liquid_p, gas_p = [], []
     for _ in range(args.steps):
         sim.step()
