@@ -112,7 +112,8 @@ class Simulation:
                                 PIPE_EXTENSION, self.numerics.re_max * self.spacing)
         coupling = None
         if len(fluids) == 2:
-            coupling = TwoFluidCoupling(self.particles, self.lattice, self.numerics, fluids)
+            coupling = TwoFluidCoupling(self.particles, self.neighbors, self.lattice, self.numerics,
+                                        fluids)
         explicit_effects = []
         if Gravity.wanted(scene):
             explicit_effects.append(Gravity(scene.gravity))

@@ -141,6 +141,43 @@ def test_laplace_jump_at_two_resolutions():
         assert r["max_speed_over_capillary"] < 0.01, r
 
 
+def test_two_resting_bubbles_each_hold_their_laplace_jump():
+    """Two bubbles of R = 1.5 and 0.75 mm (10 and 5 l0), no gravity: each holds its own
+    sigma / R and its volume, since each piece of gas has its own pressure level. With
+    one level for all the gas this blew up at step 159 (4.3-6.4 m/s): the small bubble's
+    pressure was set by the gas's compression alone (pressure/two_fluid.py). Measured
+    (means over steps 200-400): jumps +1.4% / +8.2% of sigma / R (5 l0 is the resolution
+    limit of the curvature), volumes (sum n0 / n) within 0.05%, max speed 5.5 mm/s."""
+    l0 = 1.5e-4
+    scene = mps.Scene(dim=2, spacing=l0)
+    scene.tank((0.0, 0.0), (54 * l0, 38 * l0))
+    scene.block(LIQUID, (0.0, 0.0), (54 * l0, 34 * l0))
+    centres, radii = np.array([[2.2e-3, 2.5e-3], [5.8e-3, 2.5e-3]]), (1.5e-3, 0.75e-3)
+    for c, r in zip(centres, radii, strict=True):
+        scene.bubble(GAS, center=tuple(c), radius=r)
+    sim = mps.Simulation(scene, dt=1e-5, source_term="mixed")
+    s0 = sim.state()
+    is_gas, fluid = vb.gas_state(s0)
+    dist = [np.linalg.norm(s0["position"] - c, axis=1) for c in centres]
+    bubble = [is_gas & (d < 2 * r) for d, r in zip(dist, radii, strict=True)]
+    jumps, volumes = [[], []], [[], []]
+    for k in range(400):
+        sim.step()
+        if k >= 200:
+            s = sim.state()
+            n = s["number_density"]
+            for b, (d, r) in enumerate(zip(dist, radii, strict=True)):
+                now = np.linalg.norm(s["position"] - centres[b], axis=1)
+                ring = fluid & ~is_gas & (now > r + 3 * l0) & (now < r + 6 * l0)
+                jumps[b].append(s["pressure"][bubble[b] & (now < r - 2 * l0)].mean()
+                                - s["pressure"][ring].mean())
+                volumes[b].append(np.sum(sim.lattice.n0 / n[bubble[b]]) / bubble[b].sum())
+    for b, r in enumerate(radii):
+        assert np.mean(jumps[b]) == pytest.approx(0.01 / r, rel=0.1), (b, np.mean(jumps[b]))
+        assert np.max(np.abs(np.array(volumes[b]) - 1.0)) < 0.03, (b, volumes[b][-1])
+    assert vb.gas_pieces(sim.state(), l0) == 2
+
+
 def test_resting_bubble_in_a_thin_liquid_stays_at_rest():
     """The paper's thinnest liquid (nu = 5.75e-6 m^2/s, the ellipsoidal case's): a resting
     bubble of R = 15 l0 over 0.008 s keeps its jump and stays at rest within 8 l0 of its

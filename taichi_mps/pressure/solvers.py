@@ -101,6 +101,16 @@ class ConjugateGradient(_Solver):
         self.d = ti.field(REAL, cap)
         self.q = ti.field(REAL, cap)
 
+    @ti.func
+    def _level_coupling(self, i):
+        """(piece, weight) of the level unknown in liquid row i: weight 0 if none."""
+        k, w = 0, 0.0
+        if ti.static(self.sys.two_fluid):
+            w = self.sys.coupling.level_w[i]
+            if w > 0.0:
+                k = self.sys.coupling.piece[i]
+        return k, w
+
     @ti.kernel
     def _solve(self, tol: REAL, max_iterations: ti.i32):
         ti.loop_config(serialize=True)
@@ -108,14 +118,17 @@ class ConjugateGradient(_Solver):
             x = ti.static(self.sys.p.pressure)
             n = self.sys.p.count[None]
             bb = self.prepare(x)
-            # With two fluids the liquid solve has one more unknown, the gas's pressure
-            # level (pressure/two_fluid.py): scalars xl, rl, zl, dl, ql alongside the rows.
-            level_diag, xl, rl, zl, dl = 0.0, 0.0, 0.0, 0.0, 0.0
+            # With two fluids the liquid solve has one more unknown per piece of gas, its
+            # pressure level (pressure/two_fluid.py): the CG vectors level_x, _r, _z, _d, _q
+            # over the pieces alongside the rows; the levels start at 0.
+            cp = self.sys.coupling
+            pieces = 0
             if ti.static(self.sys.two_fluid):
                 if self.sys.coupling.pass_now[None] == LIQUID_SOLVE:
-                    level_diag, rl = self.sys.coupling.level_row(x)
-                    bb += rl * rl
-            with_level = level_diag > 0.0
+                    pieces = self.sys.coupling.pieces[None]
+                    self.sys.coupling.level_rows(x)
+                    for k in range(pieces):
+                        bb += cp.level_r[k] ** 2
             rr, rz = 0.0, 0.0
             for i in range(n):
                 self.r[i] = 0.0
@@ -128,31 +141,36 @@ class ConjugateGradient(_Solver):
                     self.d[i] = self.z[i]
                     rr += res * res
                     rz += res * self.z[i]
+                    if ti.static(self.sys.two_fluid):
+                        k, w = self._level_coupling(i)
+                        if pieces > 0 and w > 0.0:
+                            cp.level_r[k] += w * x[i]
             if ti.static(self.sys.two_fluid):
-                if with_level:
-                    for i in range(n):
-                        if self.sys.unknown[i]:
-                            rl += self.sys.coupling.level_w[i] * x[i]
-                    zl = rl / level_diag
-                    dl = zl
-                    rr += rl * rl
-                    rz += rl * zl
+                for k in range(pieces):
+                    cp.level_x[k] = 0.0
+                    cp.level_z[k] = cp.level_r[k] / cp.level_diag[k]
+                    cp.level_d[k] = cp.level_z[k]
+                    rr += cp.level_r[k] ** 2
+                    rz += cp.level_r[k] * cp.level_z[k]
             it = 0
             while it < max_iterations and rr > tol * tol * bb:
-                dq, ql = 0.0, 0.0
+                dq = 0.0
+                if ti.static(self.sys.two_fluid):
+                    for k in range(pieces):
+                        cp.level_q[k] = cp.level_diag[k] * cp.level_d[k]
                 for i in range(n):
                     if self.sys.unknown[i]:
                         qi = self.sys.diag[i] * self.d[i] - self.off_diagonal(i, self.d)
                         if ti.static(self.sys.two_fluid):
-                            if with_level:
-                                qi -= self.sys.coupling.level_w[i] * dl
-                                ql -= self.sys.coupling.level_w[i] * self.d[i]
+                            k, w = self._level_coupling(i)
+                            if pieces > 0 and w > 0.0:
+                                qi -= w * cp.level_d[k]
+                                cp.level_q[k] -= w * self.d[i]
                         self.q[i] = qi
                         dq += self.d[i] * qi
                 if ti.static(self.sys.two_fluid):
-                    if with_level:
-                        ql += level_diag * dl
-                        dq += dl * ql
+                    for k in range(pieces):
+                        dq += cp.level_d[k] * cp.level_q[k]
                 alpha = rz / dq
                 rz_new = 0.0
                 rr = 0.0
@@ -164,24 +182,24 @@ class ConjugateGradient(_Solver):
                         rz_new += self.r[i] * self.z[i]
                         rr += self.r[i] * self.r[i]
                 if ti.static(self.sys.two_fluid):
-                    if with_level:
-                        xl += alpha * dl
-                        rl -= alpha * ql
-                        zl = rl / level_diag
-                        rz_new += rl * zl
-                        rr += rl * rl
+                    for k in range(pieces):
+                        cp.level_x[k] += alpha * cp.level_d[k]
+                        cp.level_r[k] -= alpha * cp.level_q[k]
+                        cp.level_z[k] = cp.level_r[k] / cp.level_diag[k]
+                        rz_new += cp.level_r[k] * cp.level_z[k]
+                        rr += cp.level_r[k] ** 2
                 beta = rz_new / rz
                 rz = rz_new
                 for i in range(n):
                     if self.sys.unknown[i]:
                         self.d[i] = self.z[i] + beta * self.d[i]
                 if ti.static(self.sys.two_fluid):
-                    if with_level:
-                        dl = zl + beta * dl
+                    for k in range(pieces):
+                        cp.level_d[k] = cp.level_z[k] + beta * cp.level_d[k]
                 it += 1
             if ti.static(self.sys.two_fluid):
-                if with_level:
-                    self.sys.coupling.shift_level(x, xl)
+                if pieces > 0:
+                    self.sys.coupling.shift_level(x)
             self.finish(x, it, rr, bb)
 
 

@@ -8,13 +8,13 @@ unknowns of each solve):
    with the gas's density and compressibility in their rows. For the gas the liquid
    acts like a wall: it counts in the number density, and its pressure does not enter
    the gas's Laplacian or pressure gradient (the paper's sums over N_xi, its own fluid).
-2. **Liquid solve.** Unknowns: the liquid and the other walls, plus one more, the gas's
-   pressure *level* L: the gas particles are Dirichlet columns of the liquid rows at
-   p_gas-solve + L. L is fixed by the bubble's volume: its row says that the pressure
-   flux the liquid rows receive from the gas balances the gas's compression (the sum of
-   the gas rows' sources, scaled to the liquid's density). The row is the symmetric
-   counterpart of the coupling columns, so the augmented system stays symmetric
-   positive definite and the same CG solves it (pressure/solvers.py).
+2. **Liquid solve.** Unknowns: the liquid and the other walls, plus one per piece of
+   gas (a bubble), its pressure *level* L_k: the gas particles are Dirichlet columns of
+   the liquid rows at p_gas-solve + L_k. L_k is fixed by the piece's volume: its row says
+   that the pressure flux the liquid rows receive from the piece balances its compression
+   (the sum of its gas rows' sources, scaled to the liquid's density). The rows are the
+   symmetric counterpart of the coupling columns, so the augmented system stays
+   symmetric positive definite and the same CG solves it (pressure/solvers.py).
 
 Choices the paper leaves open, and what is done here (each measured on a 1.5 mm bubble,
 l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARKS.md):
@@ -59,8 +59,14 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
 - *Surface tension* (effects/surface_tension.py): the Laplace jump sigma kappa, imposed
   where the liquid meets the gas: a liquid particle sees the gas's pressure less its
   sigma kappa_i, in its PPE row and its pressure gradient (:meth:`seen_pressure`).
-- *Limits*: one pressure level for all the gas of a scene (separate bubbles can trade
-  volume); a bubble reaching a free surface is not vented.
+- *Pieces*: the gas solve's rows are labelled into connected pieces every step
+  (union-find, serial; pieces within re_laplacian of each other, or of one liquid
+  particle, are one piece, so every liquid row's gas columns lie in one piece). With
+  one level for all the gas, two resting bubbles of R = 1.5 and 0.75 mm (10 and 5 l0)
+  blew up within 160 steps: the small one's pressure came from the gas's compression
+  alone; with a level per piece both hold sigma/R (tests/test_two_phase.py).
+- *Limits*: at most MAX_PIECES levels (further pieces share the last one); a bubble
+  reaching a free surface is not vented.
 """
 
 
@@ -74,6 +80,7 @@ from ..runtime import REAL, serial_light_loops
 AIR_BULK_MODULUS = 1.4 * 101325.0   # Pa: adiabatic bulk modulus of air at 1 atm
 
 GAS_SOLVE, LIQUID_SOLVE = 0, 1
+MAX_PIECES = 64   # pressure levels; further pieces share the last one
 
 
 def flat_interface_density(dim: int, re: float) -> float:
@@ -97,10 +104,10 @@ def gradient_normaliser_table(dim: int, re: float) -> list[tuple[float, int]]:
 class TwoFluidCoupling:
     name = "two_fluid"
 
-    def __init__(self, particles, lattice, numerics, fluids):
+    def __init__(self, particles, neighbors, lattice, numerics, fluids):
         if len(fluids) != 2:
             raise ValueError(f"the two-fluid model needs exactly 2 fluids, got {len(fluids)}")
-        self.p = particles
+        self.p, self.nb = particles, neighbors
         gas = min(range(2), key=lambda k: fluids[k].density)
         self.gas, self.liquid = gas, 1 - gas
         self.gas_density = fluids[gas].density
@@ -113,17 +120,26 @@ class TwoFluidCoupling:
         self.n_bar = flat_interface_density(dim, numerics.re_number_density)
         self.normaliser = gradient_normaliser_table(dim, numerics.re_gradient)
         self.re_grad = lattice.re_grad
+        self.re_lap = lattice.re_lap
         cap = particles.capacity
         self.same_fluid_density = ti.field(REAL, cap)   # n~_i
         self.solve_of = ti.field(ti.i8, cap)            # GAS_SOLVE / LIQUID_SOLVE
         self.candidate = ti.field(ti.i8, cap)           # an unknown of its solve
-        # The gas's pressure level (see "level" in the module docstring)
+        # The gas's pressure levels, one per piece of gas (see "level" in the docstring)
         self.pass_now = ti.field(ti.i32, ())
         self.level_source = ti.field(REAL, cap)         # gas rows: liquid-scaled rhs
         self.boundary_w = ti.field(REAL, cap)           # gas rows: sum w to imposed columns
         self.level_w = ti.field(REAL, cap)              # liquid rows: sum w to gas columns
-        self.level_dirichlet = ti.field(REAL, ())       # sum over liquid rows of w p^ (gas)
         self.level_compress = ti.field(REAL, ())        # a gas row's compressibility term
+        self.parent = ti.field(ti.i32, cap)             # union-find over the gas solve's rows
+        self.piece = ti.field(ti.i32, cap)              # gas rows: their piece; liquid rows:
+        #                                                 the piece of their gas columns
+        self.pieces = ti.field(ti.i32, ())
+        # per piece: its level row (sum of w p^ over the liquid rows' gas columns, the
+        # diagonal) and the level unknowns' CG vectors (pressure/solvers.py)
+        self.level_dirichlet, self.level_diag = ti.field(REAL, MAX_PIECES), ti.field(REAL, MAX_PIECES)
+        self.level_x, self.level_r, self.level_z, self.level_d, self.level_q = (
+            ti.field(REAL, MAX_PIECES) for _ in range(5))
         self.level_scale = fluids[self.liquid].density / self.gas_density
         self.has_jump = False   # surface tension: liquid i sees the gas at p - jump_i
 
@@ -193,38 +209,94 @@ class TwoFluidCoupling:
             if not (self.solve_of[j] == LIQUID_SOLVE and self.candidate[j] == 1):
                 self.boundary_w[i] += w   # a liquid unknown counts from its own row
         elif self.in_level(j):
+            k = self.piece[j]
+            self.piece[i] = k
             self.level_w[i] += w
-            self.level_dirichlet[None] += w * xj
+            self.level_dirichlet[k] += w * xj
 
     @ti.func
-    def level_row(self, x: ti.template()):
-        """Diagonal and right-hand side of the level unknown (the sum of the gas rows
-        of the liquid-scaled system); (0, 0) when there is no gas."""
-        diag, rhs = 0.0, 0.0
+    def level_rows(self, x: ti.template()):
+        """Diagonal (level_diag) and right-hand side (level_r) of each piece's
+        level unknown, from the sum of its gas rows of the liquid-scaled system."""
+        for k in range(self.pieces[None]):
+            self.level_diag[k] = 0.0
+            self.level_r[k] = -self.level_dirichlet[k]
         for i in range(self.p.count[None]):
             if self.solve_of[i] == LIQUID_SOLVE and self.candidate[i] == 1:
-                diag += self.level_w[i]
+                if self.level_w[i] > 0.0:
+                    self.level_diag[self.piece[i]] += self.level_w[i]
             elif self.in_level(i):
+                k = self.piece[i]
                 edge = self.level_scale * self.boundary_w[i] + self.level_compress[None]
-                diag += edge
-                rhs += self.level_source[i] - edge * x[i]
-        rhs -= self.level_dirichlet[None]
-        return diag, rhs
+                self.level_diag[k] += edge
+                self.level_r[k] += self.level_source[i] - edge * x[i]
 
     @ti.func
-    def shift_level(self, x: ti.template(), shift):
+    def shift_level(self, x: ti.template()):
         for i in range(self.p.count[None]):
             if self.in_level(i):
-                x[i] += shift
+                x[i] += self.level_x[self.piece[i]]
+
+    @ti.func
+    def _root(self, i):
+        r = i
+        while self.parent[r] != r:
+            self.parent[r] = self.parent[self.parent[r]]   # path halving
+            r = self.parent[r]
+        return r
+
+    @ti.func
+    def _union(self, a, b):
+        ra, rb = self._root(a), self._root(b)
+        if ra != rb:
+            self.parent[ti.max(ra, rb)] = ti.min(ra, rb)
+
+    @ti.func
+    def _join(self, i, j, rij, r, first: ti.template()):
+        """Union j with i (a gas-solve row) or, for a liquid row i, with the first gas
+        column of its row: so every liquid row's gas columns lie in one piece."""
+        if r < self.re_lap and self.in_level(j):
+            if self.in_level(i):
+                self._union(i, j)
+            elif first < 0:
+                first = j
+            else:
+                self._union(first, j)
+
+    @ti.func
+    def find_pieces(self):
+        """Label the connected pieces of the gas solve's rows (serial): each piece gets
+        its own pressure level, fixed by its own volume. Two pieces are one if they are
+        within re_laplacian of each other or of one liquid particle."""
+        n = self.p.count[None]
+        for i in range(n):
+            self.parent[i] = i
+            self.piece[i] = -1
+        for i in range(n):
+            if self.candidate[i] == 1:
+                first = -1
+                self.nb.for_each(i, self.re_lap, self._join, first)
+        found = 0
+        for i in range(n):
+            if self.in_level(i) and self._root(i) == i:
+                self.piece[i] = ti.min(found, MAX_PIECES - 1)
+                found += 1
+        for i in range(n):
+            if self.in_level(i):
+                self.piece[i] = self.piece[self._root(i)]
+        self.pieces[None] = ti.min(found, MAX_PIECES)
 
     @ti.kernel
     def select(self, which: ti.i32, unknown: ti.template()):
         """The unknowns of one solve: its candidates (rows that are not imposed)."""
         self.pass_now[None] = which
-        self.level_dirichlet[None] = 0.0
         ti.loop_config(serialize=ti.static(serial_light_loops()))
         for i in range(self.p.count[None]):
             unknown[i] = ti.cast(self.candidate[i] == 1 and self.solve_of[i] == which, ti.i8)
+        if which == LIQUID_SOLVE:   # not a top-level loop: runs serially
+            self.find_pieces()
+            for k in range(MAX_PIECES):
+                self.level_dirichlet[k] = 0.0
 
     # -- Eq. (8) in the pressure gradient ----------------------------------------------
     @ti.func
