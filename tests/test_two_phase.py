@@ -166,7 +166,7 @@ def test_two_resting_bubbles_each_hold_their_laplace_jump():
         if k >= 200:
             s = sim.state()
             n = s["number_density"]
-            for b, (d, r) in enumerate(zip(dist, radii, strict=True)):
+            for b, r in enumerate(radii):
                 now = np.linalg.norm(s["position"] - centres[b], axis=1)
                 ring = fluid & ~is_gas & (now > r + 3 * l0) & (now < r + 6 * l0)
                 jumps[b].append(s["pressure"][bubble[b] & (now < r - 2 * l0)].mean()
