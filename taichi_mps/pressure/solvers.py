@@ -103,7 +103,8 @@ class ConjugateGradient(_Solver):
 
     @ti.func
     def _level_coupling(self, i):
-        """(piece, weight) of the level unknown in liquid row i: weight 0 if none."""
+        """(piece, weight) of the level unknown in liquid row i: weight 0 if none. Read in
+        the liquid solve only (pieces > 0): level_w is the last liquid solve's there."""
         k, w = 0, 0.0
         if ti.static(self.sys.two_fluid):
             w = self.sys.coupling.level_w[i]
@@ -124,9 +125,9 @@ class ConjugateGradient(_Solver):
             cp = self.sys.coupling
             pieces = 0
             if ti.static(self.sys.two_fluid):
-                if self.sys.coupling.pass_now[None] == LIQUID_SOLVE:
-                    pieces = self.sys.coupling.pieces[None]
-                    self.sys.coupling.level_rows(x)
+                if cp.pass_now[None] == LIQUID_SOLVE:
+                    pieces = cp.pieces[None]
+                    cp.level_rows(x)
                     for k in range(pieces):
                         bb += cp.level_r[k] ** 2
             rr, rz = 0.0, 0.0
@@ -199,7 +200,7 @@ class ConjugateGradient(_Solver):
                 it += 1
             if ti.static(self.sys.two_fluid):
                 if pieces > 0:
-                    self.sys.coupling.shift_level(x)
+                    cp.shift_level(x)
             self.finish(x, it, rr, bb)
 
 
