@@ -32,8 +32,9 @@ def gas_volume(state: dict, n0: float, spacing: float, dim: int = 2, gas: int = 
     return float(np.sum(n0 / np.maximum(n, 1e-12)) * spacing**dim)
 
 
-def gas_pieces(state: dict, spacing: float, gas: int = 1) -> int:
-    """Connected pieces of gas (particles closer than 1.5 l0 are connected)."""
+def gas_piece_labels(state: dict, spacing: float, gas: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """(gas mask, piece label of each gas particle): connected pieces of gas, particles
+    closer than 1.5 l0 connected."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
@@ -41,10 +42,29 @@ def gas_pieces(state: dict, spacing: float, gas: int = 1) -> int:
     is_gas, _ = gas_state(state, gas)
     x = state["position"][is_gas]
     if len(x) == 0:
-        return 0
+        return is_gas, np.zeros(0, dtype=int)
     pairs = cKDTree(x).query_pairs(1.5 * spacing, output_type="ndarray")
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(x), len(x)))
-    return int(connected_components(graph, directed=False)[0])
+    return is_gas, connected_components(graph, directed=False)[1]
+
+
+def gas_pieces(state: dict, spacing: float, gas: int = 1) -> int:
+    """Connected pieces of gas (particles closer than 1.5 l0 are connected)."""
+    _, labels = gas_piece_labels(state, spacing, gas)
+    return int(labels.max(initial=-1) + 1)
+
+
+def bubble_volume(state: dict, n0: float, spacing: float, gas: int = 1) -> tuple[float, int]:
+    """(volume of the largest piece of gas, sum l0^d n0 / n_i over it; gas particles
+    outside it). The whole gas's sum (gas_volume) counts a shed single particle as the
+    cavity it sits in: n0 / n grows without bound as the liquid backs off it."""
+    is_gas, labels = gas_piece_labels(state, spacing, gas)
+    if len(labels) == 0:
+        return 0.0, 0
+    main = labels == np.argmax(np.bincount(labels))
+    n = state["number_density"][is_gas][main]
+    volume = float(np.sum(n0 / np.maximum(n, 1e-12))) if np.any(n > 0) else float(main.sum())
+    return volume * spacing ** state["position"].shape[1], int((~main).sum())
 
 
 def aspect_ratio(state: dict, gas: int = 1) -> float:
@@ -120,6 +140,9 @@ def terminal_window(t: np.ndarray) -> np.ndarray:
     return t >= t[0] + 2.0 / 3.0 * (t[-1] - t[0])
 
 
+SERIES = ("t", "velocity", "volume", "bubble_volume", "shed", "aspect")   # bubble_rise's
+
+
 def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=0.001,
                 out=None, frames=True, **settings) -> dict:
     """Run scenes/bubble_rise.py: rise velocity of the gas centroid against time, the
@@ -147,7 +170,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         writer = FrameWriter(sim, out / case, color="kind", video=True)
         writer.write()
     volume0 = gas_volume(sim.state(), sim.lattice.n0, sim.spacing)
-    t, y, volume, aspect = [], [], [], []
+    t, y, volume, main_volume, shed, aspect = [], [], [], [], [], []
     surface = module.DEPTH
     every_steps = max(1, int(round(every / sim.dt)))
     frame_steps = max(1, int(round(0.005 / sim.dt)))
@@ -165,6 +188,9 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
             t.append(sim.time)
             y.append(float(s["position"][is_gas, 1].mean()))
             volume.append(gas_volume(s, sim.lattice.n0, sim.spacing) / volume0)
+            v_main, outside = bubble_volume(s, sim.lattice.n0, sim.spacing)
+            main_volume.append(v_main / volume0)
+            shed.append(outside)
             aspect.append(aspect_ratio(s))
             top = float(s["position"][is_gas, 1].max())
             if top > surface - 0.5 * d:   # near the free surface: no longer rising freely
@@ -195,9 +221,12 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         "reynolds": liquid.density * v_terminal * d / mu_l,
         "aspect_ratio": aspect_ratio(state), "pieces": gas_pieces(state, sim.spacing),
         "volume_min": float(np.min(volume)), "volume_max": float(np.max(volume)),
+        "bubble_volume_min": float(np.min(main_volume)),
+        "bubble_volume_max": float(np.max(main_volume)), "shed_max": int(np.max(shed)),
         "time": float(t[-1]), "stopped_by": stopped, "steps": sim.step_count,
         **cost.result(),
-        "t": t.tolist(), "velocity": v.tolist(), "volume": volume, "aspect": aspect,
+        "t": t.tolist(), "velocity": v.tolist(), "volume": volume,
+        "bubble_volume": main_volume, "shed": shed, "aspect": aspect,
     }
     if out is not None:
         np.savez_compressed(out / f"{case}_final.npz", **state)

@@ -217,6 +217,19 @@ def test_coarse_bubble_rises_in_one_piece():
     assert sim.last["max_speed"] < 0.2
 
 
+def test_bubble_volume_leaves_out_shed_particles():
+    """A 3x3 block of gas at n = n0 and one shed gas particle in a cavity (n = 0.1 n0):
+    the gas's sum counts the cavity as 10 particle volumes, the bubble's does not."""
+    l0, n0 = 1e-3, 6.5
+    grid = np.array([(i * l0, j * l0) for i in range(3) for j in range(3)])
+    position = np.vstack([grid, [[0.02, 0.0]]])
+    state = {"position": position, "kind": np.zeros(10, dtype=int), "fluid": np.ones(10, dtype=int),
+             "number_density": np.array([n0] * 9 + [0.1 * n0])}
+    assert vb.gas_volume(state, n0, l0) == pytest.approx(19 * l0**2)
+    volume, shed = vb.bubble_volume(state, n0, l0)
+    assert volume == pytest.approx(9 * l0**2) and shed == 1
+
+
 def test_bubble_rise_validation_writes_its_outputs(tmp_path):
     """The rise case end to end on a very coarse lattice (the sphere-cap bubble, d = 11.7 mm
     = 20 l0), 0.006 s: a velocity plot, the final state, frames and honest flags."""
@@ -225,6 +238,7 @@ def test_bubble_rise_validation_writes_its_outputs(tmp_path):
     assert r["eotvos"] == pytest.approx(45.0) and r["morton"] == pytest.approx(3.02, rel=1e-2)
     assert not r["terminal"]                     # still accelerating
     assert 0.99 < r["volume_min"] <= r["volume_max"] < 1.01
+    assert r["bubble_volume_min"] == r["volume_min"] and r["shed_max"] == 0   # one piece
     for name in ("sphere-cap_velocity.png", "sphere-cap_velocity.json", "sphere-cap_final.npz",
                  "sphere-cap/frame_00000.png", "sphere-cap/video.mp4"):
         assert (tmp_path / name).stat().st_size > 0
