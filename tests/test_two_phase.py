@@ -141,6 +141,21 @@ def test_laplace_jump_at_two_resolutions():
         assert r["max_speed_over_capillary"] < 0.01, r
 
 
+@pytest.mark.parametrize("gap, pieces", [(2, 1), (4, 2)])
+def test_gas_pieces_are_the_gas_solves_blocks(gap, pieces):
+    """Two bubbles whose nearest gas particles are 3 l0 apart (< re_laplacian = 3.1 l0)
+    are one piece of the gas solve, and share one pressure level; 5 l0 apart, two."""
+    l0, r = 1.5e-4, 9.0e-4
+    scene = mps.Scene(dim=2, spacing=l0)
+    scene.tank((0.0, 0.0), (60 * l0, 34 * l0))
+    scene.block(LIQUID, (0.0, 0.0), (60 * l0, 30 * l0))
+    for x in (20 * l0, 20 * l0 + 2 * r + gap * l0):
+        scene.bubble(GAS, center=(x, 15 * l0), radius=r)
+    sim = mps.Simulation(scene, dt=1e-5, source_term="mixed")
+    sim.step()
+    assert sim.poisson.coupling.pieces[None] == pieces
+
+
 def test_two_resting_bubbles_each_hold_their_laplace_jump():
     """Two bubbles of R = 1.5 and 0.75 mm (10 and 5 l0), no gravity: each holds its own
     sigma / R and its volume, since each piece of gas has its own pressure level. With

@@ -103,13 +103,12 @@ class ConjugateGradient(_Solver):
 
     @ti.func
     def _level_coupling(self, i):
-        """(piece, weight) of the level unknown in liquid row i: weight 0 if none. Read in
+        """(pieces, weights) of the level unknowns in liquid row i (weight 0: none). Read in
         the liquid solve only (pieces > 0): level_w is the last liquid solve's there."""
-        k, w = 0, 0.0
+        k, w = ti.Vector([0, 0]), ti.Vector([0.0, 0.0])
         if ti.static(self.sys.two_fluid):
             w = self.sys.coupling.level_w[i]
-            if w > 0.0:
-                k = self.sys.coupling.piece[i]
+            k = self.sys.coupling.row_piece[i]
         return k, w
 
     @ti.kernel
@@ -144,8 +143,9 @@ class ConjugateGradient(_Solver):
                     rz += res * self.z[i]
                     if ti.static(self.sys.two_fluid):
                         k, w = self._level_coupling(i)
-                        if pieces > 0 and w > 0.0:
-                            cp.level_r[k] += w * x[i]
+                        for slot in ti.static(range(2)):
+                            if pieces > 0 and w[slot] > 0.0:
+                                cp.level_r[k[slot]] += w[slot] * x[i]
             if ti.static(self.sys.two_fluid):
                 for k in range(pieces):
                     cp.level_x[k] = 0.0
@@ -164,9 +164,10 @@ class ConjugateGradient(_Solver):
                         qi = self.sys.diag[i] * self.d[i] - self.off_diagonal(i, self.d)
                         if ti.static(self.sys.two_fluid):
                             k, w = self._level_coupling(i)
-                            if pieces > 0 and w > 0.0:
-                                qi -= w * cp.level_d[k]
-                                cp.level_q[k] -= w * self.d[i]
+                            for slot in ti.static(range(2)):
+                                if pieces > 0 and w[slot] > 0.0:
+                                    qi -= w[slot] * cp.level_d[k[slot]]
+                                    cp.level_q[k[slot]] -= w[slot] * self.d[i]
                         self.q[i] = qi
                         dq += self.d[i] * qi
                 if ti.static(self.sys.two_fluid):

@@ -60,8 +60,11 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   where the liquid meets the gas: a liquid particle sees the gas's pressure less its
   sigma kappa_i, in its PPE row and its pressure gradient (:meth:`seen_pressure`).
 - *Pieces*: the gas solve's rows are labelled into connected pieces every step
-  (union-find, serial; pieces within re_laplacian of each other, or of one liquid
-  particle, are one piece, so every liquid row's gas columns lie in one piece). With
+  (union-find, serial): the blocks of the gas solve's own matrix (rows within
+  re_laplacian), so no piece's gas pressure is two solves with one level (a pocket
+  3.1-6 l0 from its bubble, sharing the bubble's level, took its pressure from the gas's
+  compression and broke the coarse ellipsoidal case as it pinched off). A liquid row
+  couples to two pieces at most (a third is joined to the second). With
   one level for all the gas, two resting bubbles of R = 1.5 and 0.75 mm (10 and 5 l0)
   blew up within 160 steps: the small one's pressure came from the gas's compression
   alone; with a level per piece both hold sigma/R (tests/test_two_phase.py).
@@ -129,11 +132,12 @@ class TwoFluidCoupling:
         self.pass_now = ti.field(ti.i32, ())
         self.level_source = ti.field(REAL, cap)         # gas rows: liquid-scaled rhs
         self.boundary_w = ti.field(REAL, cap)           # gas rows: sum w to imposed columns
-        self.level_w = ti.field(REAL, cap)              # liquid rows: sum w to gas columns
+        # liquid rows: the (at most two) pieces of their gas columns and sum w to each
+        self.row_piece = ti.Vector.field(2, ti.i32, cap)
+        self.level_w = ti.Vector.field(2, REAL, cap)
         self.level_compress = ti.field(REAL, ())        # a gas row's compressibility term
         self.parent = ti.field(ti.i32, cap)             # union-find over the gas solve's rows
-        self.piece = ti.field(ti.i32, cap)              # gas rows: their piece; liquid rows:
-        #                                                 the piece of their gas columns
+        self.piece = ti.field(ti.i32, cap)              # gas-solve rows: their piece
         self.pieces = ti.field(ti.i32, ())
         # per piece: its level row (sum of w p^ over the liquid rows' gas columns, the
         # diagonal) and the level unknowns' CG vectors (pressure/solvers.py)
@@ -190,7 +194,7 @@ class TwoFluidCoupling:
         if self.pass_now[None] == GAS_SOLVE:
             self.boundary_w[i] = 0.0
         else:
-            self.level_w[i] = 0.0
+            self.level_w[i] = ti.Vector.zero(REAL, 2)
 
     @ti.func
     def seen_pressure(self, i, j, pj):
@@ -210,8 +214,11 @@ class TwoFluidCoupling:
                 self.boundary_w[i] += w   # a liquid unknown counts from its own row
         elif self.in_level(j):
             k = self.piece[j]
-            self.piece[i] = k
-            self.level_w[i] += w
+            slot = 0   # the first piece met, or the second (find_pieces allows no third)
+            if self.level_w[i][0] > 0.0 and self.row_piece[i][0] != k:
+                slot = 1
+            self.row_piece[i][slot] = k
+            self.level_w[i][slot] += w
             self.level_dirichlet[k] += w * xj
 
     @ti.func
@@ -223,8 +230,9 @@ class TwoFluidCoupling:
             self.level_r[k] = -self.level_dirichlet[k]
         for i in range(self.p.count[None]):
             if self.solve_of[i] == LIQUID_SOLVE and self.candidate[i] == 1:
-                if self.level_w[i] > 0.0:
-                    self.level_diag[self.piece[i]] += self.level_w[i]
+                for slot in ti.static(range(2)):
+                    if self.level_w[i][slot] > 0.0:
+                        self.level_diag[self.row_piece[i][slot]] += self.level_w[i][slot]
             elif self.in_level(i):
                 k = self.piece[i]
                 edge = self.level_scale * self.boundary_w[i] + self.level_compress[None]
@@ -252,30 +260,38 @@ class TwoFluidCoupling:
             self.parent[ti.max(ra, rb)] = ti.min(ra, rb)
 
     @ti.func
-    def _join(self, i, j, rij, r, first: ti.template()):
-        """Union j with i (a gas-solve row) or, for a liquid row i, with the first gas
-        column of its row: so every liquid row's gas columns lie in one piece."""
+    def _join(self, i, j, rij, r, met: ti.template()):
+        """A gas-solve row i joins the gas-solve rows within re_laplacian (the gas solve's
+        own connectivity, so each piece's gas pressure is one connected solve); for a
+        liquid row i, ``met`` keeps a gas column of each of the first two pieces its row
+        meets, and a third is joined to the second (a row couples to two levels at most)."""
         if r < self.re_lap and self.in_level(j):
             if self.in_level(i):
                 self._union(i, j)
-            elif first < 0:
-                first = j
-            else:
-                self._union(first, j)
+            elif met[0] < 0:
+                met[0] = j
+            elif self._root(j) != self._root(met[0]):
+                if met[1] < 0:
+                    met[1] = j
+                else:
+                    self._union(met[1], j)
 
     @ti.func
     def find_pieces(self):
         """Label the connected pieces of the gas solve's rows (serial): each piece gets
-        its own pressure level, fixed by its own volume. Two pieces are one if they are
-        within re_laplacian of each other or of one liquid particle."""
+        its own pressure level, fixed by its own volume."""
         n = self.p.count[None]
         for i in range(n):
             self.parent[i] = i
             self.piece[i] = -1
+        for i in range(n):   # the gas-solve rows first, so liquid rows see their pieces
+            if self.candidate[i] == 1 and self.in_level(i):
+                met = ti.Vector([-1, -1])
+                self.nb.for_each(i, self.re_lap, self._join, met)
         for i in range(n):
-            if self.candidate[i] == 1:
-                first = -1
-                self.nb.for_each(i, self.re_lap, self._join, first)
+            if self.candidate[i] == 1 and not self.in_level(i):
+                met = ti.Vector([-1, -1])
+                self.nb.for_each(i, self.re_lap, self._join, met)
         found = 0
         for i in range(n):
             if self.in_level(i) and self._root(i) == i:
