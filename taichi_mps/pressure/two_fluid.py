@@ -127,6 +127,7 @@ class TwoFluidCoupling:
         cap = particles.capacity
         self.same_fluid_density = ti.field(REAL, cap)   # n~_i
         self.solve_of = ti.field(ti.i8, cap)            # GAS_SOLVE / LIQUID_SOLVE
+        self.touches_gas = ti.field(ti.i8, cap)         # gas within re_laplacian
         self.candidate = ti.field(ti.i8, cap)           # an unknown of its solve
         # The gas's pressure levels, one per piece of gas (see "level" in the docstring)
         self.pass_now = ti.field(ti.i32, ())
@@ -169,6 +170,7 @@ class TwoFluidCoupling:
         within re_laplacian of gas are solved with the gas, with the gas's density and
         compressibility in their rows. Returns (rho, kappa) of its row."""
         self.same_fluid_density[i] = same_density
+        self.touches_gas[i] = ti.cast(touches_gas, ti.i8)
         in_gas = self.is_gas(i) or (self.p.kind[i] == Kind.WALL and touches_gas)
         self.solve_of[i] = ti.cast(GAS_SOLVE if in_gas else LIQUID_SOLVE, ti.i8)
         rho, kappa = self.p.density[i], self.liquid_compressibility
@@ -288,8 +290,8 @@ class TwoFluidCoupling:
             if self.candidate[i] == 1 and self.in_level(i):
                 met = ti.Vector([-1, -1])
                 self.nb.for_each(i, self.re_lap, self._join, met)
-        for i in range(n):
-            if self.candidate[i] == 1 and not self.in_level(i):
+        for i in range(n):   # liquid rows with gas columns only: the cost stays O(interface)
+            if self.candidate[i] == 1 and not self.in_level(i) and self.touches_gas[i] == 1:
                 met = ti.Vector([-1, -1])
                 self.nb.for_each(i, self.re_lap, self._join, met)
         found = 0
