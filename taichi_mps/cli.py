@@ -201,12 +201,11 @@ def cmd_validate(args) -> int:
         from . import validation_bubbles
 
         results = []
-        vb_series = validation_bubbles.SERIES
         for case in args.cases or ("ellipsoidal", "sphere", "sphere-cap"):
             results.append(validation_bubbles.bubble_rise(
                 case=case, until=args.until or 0.2, out=out, **settings))
             print(json.dumps({k: v for k, v in results[-1].items()
-                              if k not in vb_series}))
+                              if k not in validation_bubbles.SERIES}))
         # a run that broke down: its shape 10 ms before, not the broken state
         before = {r["case"]: r["time"] - 0.01 for r in results if r["stopped_by"].startswith("error")}
         print(f"wrote {validation_bubbles.shapes_figure(results, out, at=before)} and "

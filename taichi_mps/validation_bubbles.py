@@ -26,9 +26,13 @@ def gas_volume(state: dict, n0: float, spacing: float, dim: int = 2, gas: int = 
     """Volume of the gas from its particles' number density, sum l0^d n0 / n_i (before
     the first step, when no n is known yet, the lattice volume: count l0^d)."""
     is_gas, _ = gas_state(state, gas)
-    n = state["number_density"][is_gas]
+    return _particle_volume(state["number_density"][is_gas], n0, spacing, dim)
+
+
+def _particle_volume(n: np.ndarray, n0: float, spacing: float, dim: int) -> float:
+    """sum l0^d n0 / n_i (the lattice volume, count l0^d, while no n is known yet)."""
     if not np.any(n > 0):
-        return float(is_gas.sum() * spacing**dim)
+        return float(len(n) * spacing**dim)
     return float(np.sum(n0 / np.maximum(n, 1e-12)) * spacing**dim)
 
 
@@ -62,9 +66,9 @@ def bubble_volume(state: dict, n0: float, spacing: float, gas: int = 1) -> tuple
     if len(labels) == 0:
         return 0.0, 0
     main = labels == np.argmax(np.bincount(labels))
-    n = state["number_density"][is_gas][main]
-    volume = float(np.sum(n0 / np.maximum(n, 1e-12))) if np.any(n > 0) else float(main.sum())
-    return volume * spacing ** state["position"].shape[1], int((~main).sum())
+    volume = _particle_volume(state["number_density"][is_gas][main], n0, spacing,
+                              state["position"].shape[1])
+    return volume, int((~main).sum())
 
 
 def aspect_ratio(state: dict, gas: int = 1) -> float:
