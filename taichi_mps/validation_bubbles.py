@@ -60,8 +60,9 @@ def gas_pieces(state: dict, spacing: float, gas: int = 1) -> int:
 
 def bubble_volume(state: dict, n0: float, spacing: float, gas: int = 1) -> tuple[float, int]:
     """(volume of the largest piece of gas, sum l0^d n0 / n_i over it; gas particles
-    outside it). The whole gas's sum (gas_volume) counts a shed single particle as the
-    cavity it sits in: n0 / n grows without bound as the liquid backs off it."""
+    outside it). The whole gas's sum (gas_volume) also counts the particles shed from it
+    (and read each as the cavity the liquid left round it, n0 / n without bound, until
+    lone gas particles acted as liquid: pressure/two_fluid.py)."""
     is_gas, labels = gas_piece_labels(state, spacing, gas)
     if len(labels) == 0:
         return 0.0, 0

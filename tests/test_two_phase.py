@@ -193,6 +193,47 @@ def test_two_resting_bubbles_each_hold_their_laplace_jump():
     assert vb.gas_pieces(sim.state(), l0) == 2
 
 
+def test_a_lone_gas_particle_moves_with_the_liquid():
+    """A gas particle alone in a still tank of the ellipsoidal case's liquid (as one shed
+    from a rising bubble is): it acts as liquid in the coupling (pressure/two_fluid.py), so
+    it takes the hydrostatic pressure around it and the liquid keeps its place. Before,
+    it was a gas row with no gas neighbour, left at p = 0 inside the liquid: the liquid
+    collapsed into it (n = 2.2 n0 after 2000 steps, 0.18 m/s in the tank, 3 l0 of sinking;
+    measured with the old code on this scene)."""
+    l0 = 1.5e-4
+    liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=5.75e-6,
+                       surface_tension=10.66e-3)
+    scene = mps.Scene(dim=2, spacing=l0)
+    scene.tank((0.0, 0.0), (30 * l0, 34 * l0))
+    scene.block(liquid, (0.0, 0.0), (30 * l0, 30 * l0))
+    scene.bubble(GAS, center=(15 * l0, 8 * l0), radius=1.5 * l0)
+    scene.gravity = (0.0, -9.81)
+    sim = mps.Simulation(scene, dt=1e-5, source_term="mixed")
+    s0 = sim.state()
+    is_gas, fluid = vb.gas_state(s0)
+    lone = int(np.flatnonzero(is_gas)[0])
+    back = is_gas & (np.arange(len(is_gas)) != lone)   # the bubble's other particles
+    for field, value in ((sim.particles.fluid, 0), (sim.particles.density, liquid.density),
+                         (sim.particles.viscosity, liquid.kinematic_viscosity)):
+        a = field.to_numpy()
+        a[:len(back)][back] = value
+        field.from_numpy(a)
+    depth = 30 * l0 - s0["position"][lone, 1]
+    fastest = 0.0
+    for _ in range(1000):
+        fastest = max(fastest, sim.step()["max_speed"])
+    s = sim.state()
+    x = s["position"]
+    around = fluid & (np.linalg.norm(x - x[lone], axis=1) < 3 * l0)
+    around[lone] = False
+    assert vb.gas_state(s)[0].sum() == 1
+    assert s["pressure"][lone] == pytest.approx(s["pressure"][around].mean(), rel=0.02)
+    assert s["pressure"][lone] == pytest.approx(liquid.density * 9.81 * depth, rel=0.1)
+    assert s["number_density"][lone] == pytest.approx(sim.lattice.n0, rel=0.01)
+    assert np.linalg.norm(x[lone] - s0["position"][lone]) < 0.1 * l0
+    assert fastest < 0.05
+
+
 def test_resting_bubble_in_a_thin_liquid_stays_at_rest():
     """The paper's thinnest liquid (nu = 5.75e-6 m^2/s, the ellipsoidal case's): a resting
     bubble of R = 15 l0 over 0.008 s keeps its jump and stays at rest within 8 l0 of its

@@ -82,7 +82,7 @@ class SurfaceTension:
 
     @ti.func
     def _colour(self, j):
-        return ti.cast(self.p.fluid[j] == self.gas, REAL)
+        return ti.cast(self.coupling.is_gas(j), REAL)   # a lone gas particle acts as liquid
 
     # -- pass 1: smoothed colour -------------------------------------------------------
     def _colour_pass(self, source, target):
@@ -180,6 +180,6 @@ class SurfaceTension:
     @ti.func
     def _jump_pass(self, i):
         jump = 0.0
-        if self.p.fluid[i] == self.liquid and self.gradient_norm[i] > 0.0:
+        if not self.coupling.is_gas(i) and self.p.kind[i] == Kind.FLUID and self.gradient_norm[i] > 0.0:
             jump = self.sigma * self.smoothed_curvature[i]
         self.coupling.jump[i] = jump

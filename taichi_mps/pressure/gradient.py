@@ -91,14 +91,15 @@ class PressureGradient:
                 if ti.static(self.use_min):
                     self.nb.for_each(i, self.re, self._min_pair, p_hat)
                 self.p_hat[i] = p_hat
-                coefficient = self.coefficient
+                coefficient, rho = self.coefficient, p.density[i]
                 if ti.static(self.two_fluid):
                     coefficient = p.dim / self.coupling.gradient_normaliser(self.coupling.exponent(i))
+                    rho = self.coupling.phase_density(i)
                 grad = ti.Vector.zero(REAL, p.dim)
                 self.nb.for_each(i, self.re, self._gradient_pair, grad)
                 if ti.static(self.has_walls):
                     self.walls.for_each(i, p.position[i], self.re, self._virtual_gradient, grad)
-                self.correction[i] = -dt / p.density[i] * coefficient * grad
+                self.correction[i] = -dt / rho * coefficient * grad
         for k in ti.static(range(5)):
             self.health[k] = 0.0
         ti.loop_config(serialize=ti.static(serial_light_loops()))

@@ -64,13 +64,15 @@ class PressurePoisson:
     def _pair(self, i, j, rij, r, acc: ti.template()):
         # acc = [n*, n^k, diag, row length, sum_j (u_j - u_i).r_ij w / r^2,
         #        fluid or mirror neighbours within re_lap, n~ (own fluid and walls),
-        #        gas neighbours within re_lap]
+        #        gas neighbours within re_lap, sum w over the gas fluid's particles (re_n)]
         kind_j = self.p.kind[j]
         if kind_j != Kind.INACTIVE:
             acc[0] += weight(r, self.lat.re_n)
             if ti.static(self.two_fluid):
                 if not self.coupling.is_foreign(i, j):
                     acc[6] += weight(r, self.lat.re_n)
+                if self.coupling.is_gas_particle(j):
+                    acc[8] += weight(r, self.lat.re_n)
             if ti.static(self.source.needs_start_density):
                 r_start = (rij - self.dt[None] * (self.p.velocity[j] - self.p.velocity[i])).norm()
                 if r_start > 0.0:
@@ -110,13 +112,15 @@ class PressurePoisson:
         if ti.static(self.source.needs_start_density):
             radius = self.nb.list_radius
         self.dirichlet_rows[None] = 0
+        if ti.static(self.two_fluid):
+            self.coupling.update_phase()
         for i in range(p.count[None]):
             kind = p.kind[i]
             self.unknown[i] = 0
             if ti.static(self.two_fluid):
                 self.coupling.candidate[i] = 0
             if kind == Kind.FLUID or kind == Kind.WALL:
-                acc = ti.Vector.zero(REAL, 8)
+                acc = ti.Vector.zero(REAL, 9)
                 self.nb.for_each(i, radius, self._pair, acc)
                 if ti.static(self.has_walls):
                     self.walls.for_each(i, p.position[i], self.lat.re_n, self._virtual_pair, acc)
@@ -131,7 +135,7 @@ class PressurePoisson:
                 p.free_surface[i] = ti.cast(surface, ti.i8)
                 rho, kappa = p.density[i], self.num.compressibility
                 if ti.static(self.two_fluid):
-                    rho, kappa = self.coupling.classify(i, acc[6], acc[7] > 0.0)
+                    rho, kappa = self.coupling.classify(i, acc[6], acc[7] > 0.0, acc[8])
                 # kappa (p^{k+1} - p^k) / dt^2: compressibility acts on the change of p
                 compress = rho * kappa * self.scale / (dt * dt)
                 self.diag[i] = acc[2] + compress

@@ -68,6 +68,20 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   one level for all the gas, two resting bubbles of R = 1.5 and 0.75 mm (10 and 5 l0)
   blew up within 160 steps: the small one's pressure came from the gas's compression
   alone; with a level per piece both hold sigma/R (tests/test_two_phase.py).
+- *Lone gas*: a gas particle with less gas within re_n than one neighbour at l0 gives
+  (sum w < w(l0), at the last assembly: alone, or at the end of a one-particle chain) is
+  no bubble the resolution can carry. Its gas row has no gas to hold its pressure
+  against, the liquid being a wall to it: left alone it was a p = 0 hole inside the
+  liquid, which collapsed into it (a still tank: n = 2.2 n0, tests/test_two_phase.py), or,
+  with one gas neighbour, its own compression set its pressure (the 81:1 rise stopped
+  on such a particle at 4820 Pa against -18 Pa round it, 36 m/s). A real bubble that
+  small (r ~ l0 / 2 = 0.125 mm in the ellipsoidal case's liquid) is carried by the
+  liquid: its Stokes slip, 2/9 (rho_l - rho_g) g r^2 / mu_l, is 6 mm/s against the 0.17
+  m/s of the rising bubble. So it *acts as liquid* in the coupling (``phase``): it is a
+  liquid row of the liquid solve, with the liquid's density there and in its pressure
+  gradient, its neighbours see it as liquid, and the surface tension's colour leaves it
+  out. It keeps its fluid, mass and viscosity, and is gas again when gas comes within
+  re_n (it rejoins a bubble it meets).
 - *Limits*: at most MAX_PIECES levels (further pieces share the last one); a bubble
   reaching a free surface is not vented.
 """
@@ -114,6 +128,7 @@ class TwoFluidCoupling:
         gas = min(range(2), key=lambda k: fluids[k].density)
         self.gas, self.liquid = gas, 1 - gas
         self.gas_density = fluids[gas].density
+        self.liquid_density = fluids[1 - gas].density
         modulus = fluids[gas].bulk_modulus or AIR_BULK_MODULUS
         self.gas_compressibility = 1.0 / modulus
         liquid_modulus = fluids[self.liquid].bulk_modulus
@@ -121,11 +136,17 @@ class TwoFluidCoupling:
                                        else numerics.compressibility)
         dim = particles.dim
         self.n_bar = flat_interface_density(dim, numerics.re_number_density)
+        self.lone_below = numerics.re_number_density - 1.0   # w(l0): one neighbour at l0
         self.normaliser = gradient_normaliser_table(dim, numerics.re_gradient)
         self.re_grad = lattice.re_grad
         self.re_lap = lattice.re_lap
         cap = particles.capacity
         self.same_fluid_density = ti.field(REAL, cap)   # n~_i
+        # lone gas particles (see "lone gas" in the docstring): the fluid each particle
+        # acts as in the coupling, from the gas around it at the last assembly
+        self.phase = ti.field(ti.i8, cap)
+        self.gas_around = ti.field(REAL, cap)           # sum w over gas particles, re_n
+        self.gas_around.fill(1e300)                      # none is lone before a first look
         self.solve_of = ti.field(ti.i8, cap)            # GAS_SOLVE / LIQUID_SOLVE
         self.touches_gas = ti.field(ti.i8, cap)         # gas within re_laplacian
         self.candidate = ti.field(ti.i8, cap)           # an unknown of its solve
@@ -147,6 +168,7 @@ class TwoFluidCoupling:
             ti.field(REAL, MAX_PIECES) for _ in range(5))
         self.level_scale = fluids[self.liquid].density / self.gas_density
         self.has_jump = False   # surface tension: liquid i sees the gas at p - jump_i
+        self._initial_phase()   # each its own fluid, for the explicit stage of step 1
 
     def enable_jump(self):
         """Called by effects.surface_tension, before any kernel is compiled."""
@@ -155,25 +177,57 @@ class TwoFluidCoupling:
 
     # -- classification (called from the PPE assembly) ------------------------------
     @ti.func
+    def update_phase(self):
+        """The fluid each particle acts as in this step's coupling: its own, except a lone
+        gas particle (less gas within re_n at the last assembly than one neighbour at l0
+        gives), which acts as liquid (see the docstring)."""
+        for i in range(self.p.count[None]):
+            phase = self.p.fluid[i]
+            if self.p.kind[i] == Kind.FLUID and phase == self.gas \
+                    and self.gas_around[i] < self.lone_below:
+                phase = ti.cast(self.liquid, ti.i8)
+            self.phase[i] = phase
+
+    @ti.kernel
+    def _initial_phase(self):
+        self.update_phase()
+
+    @ti.func
+    def is_gas_particle(self, j):
+        """j is a particle of the gas fluid, lone or not (what the gas_around sum counts)."""
+        return self.p.kind[j] == Kind.FLUID and self.p.fluid[j] == self.gas
+
+    @ti.func
     def is_foreign(self, i, j):
-        """j is a fluid particle of the other fluid than fluid particle (or wall) i."""
-        return self.p.kind[j] == Kind.FLUID and self.p.fluid[j] != self.p.fluid[i] \
+        """j is a fluid particle acting as the other fluid than fluid particle (or wall) i."""
+        return self.p.kind[j] == Kind.FLUID and self.phase[j] != self.phase[i] \
             and self.p.kind[i] == Kind.FLUID
 
     @ti.func
     def is_gas(self, j):
-        return self.p.kind[j] == Kind.FLUID and self.p.fluid[j] == self.gas
+        """j acts as gas in the coupling (a gas particle that is not lone)."""
+        return self.p.kind[j] == Kind.FLUID and self.phase[j] == self.gas
 
     @ti.func
-    def classify(self, i, same_density, touches_gas):
+    def phase_density(self, i):
+        """The density fluid particle i has in the pressure equations: its fluid's, the
+        liquid's for a lone gas particle."""
+        rho = self.p.density[i]
+        if self.phase[i] != self.p.fluid[i]:
+            rho = self.liquid_density
+        return rho
+
+    @ti.func
+    def classify(self, i, same_density, touches_gas, gas_around):
         """Store n~_i and decide which solve particle i belongs to: the gas and the walls
         within re_laplacian of gas are solved with the gas, with the gas's density and
         compressibility in their rows. Returns (rho, kappa) of its row."""
         self.same_fluid_density[i] = same_density
+        self.gas_around[i] = gas_around
         self.touches_gas[i] = ti.cast(touches_gas, ti.i8)
         in_gas = self.is_gas(i) or (self.p.kind[i] == Kind.WALL and touches_gas)
         self.solve_of[i] = ti.cast(GAS_SOLVE if in_gas else LIQUID_SOLVE, ti.i8)
-        rho, kappa = self.p.density[i], self.liquid_compressibility
+        rho, kappa = self.phase_density(i), self.liquid_compressibility
         if in_gas:
             rho, kappa = self.gas_density, self.gas_compressibility
         return rho, kappa
@@ -204,7 +258,7 @@ class TwoFluidCoupling:
         a gas particle at p_j - sigma kappa_i, across the interface's jump."""
         v = pj
         if ti.static(self.has_jump):
-            if self.is_foreign(i, j) and self.p.fluid[i] == self.liquid:
+            if self.is_foreign(i, j) and self.phase[i] == self.liquid:
                 v = pj - self.jump[i]
         return v
 
@@ -344,8 +398,9 @@ class TwoFluidCoupling:
         N_xi); 1 for every other pair."""
         f = 1.0
         if self.is_foreign(i, j):
-            if self.p.fluid[i] == self.gas:
+            if self.phase[i] == self.gas:
                 f = 0.0
             else:
-                f = 2.0 * self.p.density[i] / (self.p.density[i] + self.p.density[j])
+                rho_i = self.phase_density(i)
+                f = 2.0 * rho_i / (rho_i + self.p.density[j])
         return f
