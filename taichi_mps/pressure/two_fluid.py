@@ -128,7 +128,7 @@ class TwoFluidCoupling:
         gas = min(range(2), key=lambda k: fluids[k].density)
         self.gas, self.liquid = gas, 1 - gas
         self.gas_density = fluids[gas].density
-        self.liquid_density = fluids[1 - gas].density
+        self.liquid_density = fluids[self.liquid].density
         modulus = fluids[gas].bulk_modulus or AIR_BULK_MODULUS
         self.gas_compressibility = 1.0 / modulus
         liquid_modulus = fluids[self.liquid].bulk_modulus
@@ -145,6 +145,7 @@ class TwoFluidCoupling:
         # lone gas particles (see "lone gas" in the docstring): the fluid each particle
         # acts as in the coupling, from the gas around it at the last assembly
         self.phase = ti.field(ti.i8, cap)
+        self.phase.copy_from(particles.fluid)           # each its own, until the first look
         self.gas_around = ti.field(REAL, cap)           # sum w over gas particles, re_n
         self.gas_around.fill(1e300)                      # none is lone before a first look
         self.solve_of = ti.field(ti.i8, cap)            # GAS_SOLVE / LIQUID_SOLVE
@@ -166,9 +167,8 @@ class TwoFluidCoupling:
         self.level_dirichlet, self.level_diag = ti.field(REAL, MAX_PIECES), ti.field(REAL, MAX_PIECES)
         self.level_x, self.level_r, self.level_z, self.level_d, self.level_q = (
             ti.field(REAL, MAX_PIECES) for _ in range(5))
-        self.level_scale = fluids[self.liquid].density / self.gas_density
+        self.level_scale = self.liquid_density / self.gas_density
         self.has_jump = False   # surface tension: liquid i sees the gas at p - jump_i
-        self._initial_phase()   # each its own fluid, for the explicit stage of step 1
 
     def enable_jump(self):
         """Called by effects.surface_tension, before any kernel is compiled."""
@@ -187,10 +187,6 @@ class TwoFluidCoupling:
                     and self.gas_around[i] < self.lone_below:
                 phase = ti.cast(self.liquid, ti.i8)
             self.phase[i] = phase
-
-    @ti.kernel
-    def _initial_phase(self):
-        self.update_phase()
 
     @ti.func
     def is_gas_particle(self, j):
