@@ -1,7 +1,9 @@
 """A single bubble rising in stagnant liquid: the paper's two-phase case (Table 1,
 Sec. 3.1, Fig. 1-2), 2D.
 
-Domain 0.036 m x 0.048 m of liquid (a free surface on top, 4 spacings of headroom),
+Domain 0.036 m x 0.048 m of liquid (a free surface on top, 6 mm of headroom: the
+liquid's volume grows ~2% per 0.1 s as its lattice disorders, and with 4 spacings of
+headroom it reached the lid at t ~ 0.1 s, closing the tank; BENCHMARKS.md),
 gas rho_g = 1.25 kg/m^3, nu_g = 1.44e-5 m^2/s, the bubble starting at rest 10 mm above
 the floor (higher for the large sphere-cap bubble). The paper does not give the bubble
 diameter: each case takes the Eotvos number below, inside its region of the Grace
@@ -34,7 +36,7 @@ WIDTH, DEPTH = 0.036, 0.048
 
 PARAMETERS = {"case": "ellipsoidal", "spacing": 2.0e-4, "dt": 1.0e-5,
               "gas_density": GAS_DENSITY, "diameter": None, "center_height": None,
-              "wall_layers": 4}
+              "wall_layers": 4, "headroom": DEPTH / 8}
 RUN = {"until": 0.2, "every": 0.005, "color": "kind"}
 
 
@@ -45,9 +47,11 @@ def bubble_diameter(case: str, gas_density: float = GAS_DENSITY) -> float:
 
 
 def build(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, gas_density=GAS_DENSITY,
-          diameter=None, center_height=None, wall_layers=4):
+          diameter=None, center_height=None, wall_layers=4, headroom=DEPTH / 8):
     if case not in CASES:
         raise ValueError(f"case must be one of {sorted(CASES)}, got {case!r}")
+    if not headroom >= spacing:
+        raise ValueError(f"headroom must be at least one spacing ({spacing:g} m), got {headroom!r}")
     d = diameter or bubble_diameter(case, gas_density)
     c = CASES[case]
     liquid = mps.Fluid("liquid", density=c["liquid_density"],
@@ -55,7 +59,7 @@ def build(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, gas_density=GAS_DENSITY
                        surface_tension=c["surface_tension"])
     gas = mps.Fluid("gas", density=gas_density, kinematic_viscosity=GAS_VISCOSITY)
     scene = mps.Scene(dim=2, spacing=spacing)
-    scene.tank(lo=(0.0, 0.0), hi=(WIDTH, DEPTH + 4 * spacing), wall_layers=wall_layers)
+    scene.tank(lo=(0.0, 0.0), hi=(WIDTH, DEPTH + headroom), wall_layers=wall_layers)
     scene.block(liquid, lo=(0.0, 0.0), hi=(WIDTH, DEPTH))
     y0 = center_height or max(0.010, 0.5 * d + 0.004)
     scene.bubble(gas, center=(0.5 * WIDTH, y0), radius=0.5 * d)

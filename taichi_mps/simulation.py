@@ -68,6 +68,9 @@ class Simulation:
         self.spacing = scene.spacing
         self.lattice = LatticeConstants.of(self.dim, self.spacing, self.numerics)
         self.time, self.step_count = 0.0, 0
+        # when the fluid lost its last free-surface row after having one (see _check)
+        self.surface_lost_at: float | None = None
+        self._had_surface = False
         self.kernels: Counter = Counter()        # launches per kernel name
         self.stage_seconds: Counter = Counter()  # wall seconds per stage (CPU: synchronous)
 
@@ -203,7 +206,9 @@ class Simulation:
             "kinetic_energy": kinetic * self.spacing**self.dim, "max_speed": max_speed,
             "courant": courant, "ppe_iterations": iterations, "ppe_residual": residual,
             "fluid_particles": int(fluid), "particles": int(self.particles.count[None]),
+            "surface_rows": self.poisson.surface_rows,
         }
+        self._watch_surface()
         if self.particles.overflow[None] > 0:
             self._fail(
                 f"particle capacity {self.particles.capacity} exhausted "
@@ -234,6 +239,21 @@ class Simulation:
             )
         if too_fast:
             self._fail(too_fast)
+
+    def _watch_surface(self):
+        """Warn once when a fluid that had a free surface has none left: it has risen to
+        the lid (the bubble-rise column's number-density-held liquid grew 2% in 0.1 s as
+        its lattice disordered, and its 4-spacing headroom filled; BENCHMARKS.md). From then
+        on the tank is closed and full, its pressure fixed only up to a constant."""
+        if self.poisson.surface_rows > 0:
+            self._had_surface = True
+        elif self._had_surface and self.surface_lost_at is None:
+            self.surface_lost_at = self.time
+            warnings.warn(
+                f"t = {self.time:.6g} s (step {self.step_count}): no free-surface row is left: "
+                "the fluid has risen to the lid of its tank, which from now on is closed and "
+                "full (its pressure fixed only up to a constant); give the tank more headroom "
+                "above the fluid", stacklevel=3)
 
     def _fail(self, cause: str):
         raise SimulationError(self.step_count, self.time, cause, self.explicit.last_good_state())

@@ -139,6 +139,16 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
 
 
 # -- bubble rise -----------------------------------------------------------------------
+def surface_height(state: dict, spacing: float, liquid: int = 0) -> float:
+    """Mean height of the liquid's top: its highest particle in each column of width 4
+    l0, averaged over the columns."""
+    x = state["position"][(state["kind"] == Kind.FLUID) & (state["fluid"] == liquid)]
+    column = np.floor((x[:, 0] - x[:, 0].min()) / (4 * spacing)).astype(int)
+    tops = np.full(column.max() + 1, -np.inf)
+    np.maximum.at(tops, column, x[:, 1])
+    return float(tops[np.isfinite(tops)].mean())
+
+
 def terminal_window(t: np.ndarray) -> np.ndarray:
     """Terminal: the mean rise velocity over the last third of the run (this mask); it is
     called terminal when the means of the two halves of that window differ by < 3%."""
@@ -175,6 +185,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         writer = FrameWriter(sim, out / case, color="kind", video=True)
         writer.write()
     volume0 = gas_volume(sim.state(), sim.lattice.n0, sim.spacing)
+    surface0 = surface_height(sim.state(), sim.spacing)
     t, y, volume, main_volume, shed, aspect = [], [], [], [], [], []
     surface = module.DEPTH
     every_steps = max(1, int(round(every / sim.dt)))
@@ -229,6 +240,10 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         "bubble_volume_min": float(np.min(main_volume)),
         "bubble_volume_max": float(np.max(main_volume)), "shed_max": int(np.max(shed)),
         "time": float(t[-1]), "stopped_by": stopped, "steps": sim.step_count,
+        # the liquid's top rises as its volume grows (and once it reaches the lid, the
+        # tank is closed: surface_lost_at)
+        "surface_rise": (surface_height(state, sim.spacing) - surface0) / module.DEPTH,
+        "surface_lost_at": sim.surface_lost_at,
         **cost.result(),
         "t": t.tolist(), "velocity": v.tolist(), "volume": volume,
         "bubble_volume": main_volume, "shed": shed, "aspect": aspect,

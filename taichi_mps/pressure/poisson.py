@@ -66,6 +66,7 @@ class PressurePoisson:
         self.arrangement = numerics.free_surface and numerics.surface_asymmetry > 0.0
         self.pair_sums = 9 + (particles.dim if self.arrangement else 0)   # see _pair
         self.dirichlet_rows = ti.field(ti.i32, ())
+        self.surface_rows = 0   # free-surface (p = 0) rows of the last solve
         cap, width = particles.capacity, neighbors.max_neighbors
         self.source = SOURCES[numerics.source_term](particles, lattice, numerics)
         self.col = ti.field(ti.i32, (cap, width))
@@ -221,7 +222,8 @@ class PressurePoisson:
                 iterations, residual = self.solver.solve()
                 total, worst = total + iterations, max(worst, residual)
             result = (total, worst)
-        if not self.open_ends and self.dirichlet_rows[None] == 0:
+        self.surface_rows = int(self.dirichlet_rows[None])
+        if not self.open_ends and self.surface_rows == 0:
             self._gauge()
         return result
 
