@@ -1,5 +1,7 @@
 """Free-surface detection: n* < beta n0, with the arrangement test (pressure/poisson.py)."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -60,3 +62,24 @@ def test_an_evenly_stretched_interior_is_not_a_free_surface():
     # whole interior
     _, surface_off, _, inside_off, _, _, _ = _stretched_tank()
     assert surface_off[inside_off].all()
+
+
+def test_losing_the_last_free_surface_row_warns_once():
+    """A fluid that rises to the lid (the bubble column's did, BENCHMARKS.md) leaves a
+    closed, full tank: the run warns once and keeps the time."""
+    water = mps.Fluid("water", density=1000.0, kinematic_viscosity=1e-6)
+    scene = mps.Scene(dim=2, spacing=L0)
+    scene.tank((0.0, 0.0), (0.1, 0.1))
+    scene.block(water, (0.0, 0.0), (0.1, 0.05))
+    scene.gravity = (0.0, -9.81)
+    sim = mps.Simulation(scene, dt=1e-4)
+    sim.step()
+    assert sim.last["surface_rows"] >= 10   # the top row
+    assert sim.surface_lost_at is None
+    sim.poisson.surface_rows = 0            # what the PPE counts once the lid is reached
+    with pytest.warns(UserWarning, match="no free-surface row is left.*headroom"):
+        sim._watch_surface()
+    assert sim.surface_lost_at == pytest.approx(sim.time)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sim._watch_surface()                # once only
