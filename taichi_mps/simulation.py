@@ -68,7 +68,7 @@ class Simulation:
         self.spacing = scene.spacing
         self.lattice = LatticeConstants.of(self.dim, self.spacing, self.numerics)
         self.time, self.step_count = 0.0, 0
-        # when the fluid lost its last free-surface row after having one (see _check)
+        # when the fluid lost its last free-surface row after having one (_watch_surface)
         self.surface_lost_at: float | None = None
         self._had_surface = False
         self.kernels: Counter = Counter()        # launches per kernel name
@@ -253,7 +253,7 @@ class Simulation:
                 f"t = {self.time:.6g} s (step {self.step_count}): no free-surface row is left: "
                 "the fluid has risen to the lid of its tank, which from now on is closed and "
                 "full (its pressure fixed only up to a constant); give the tank more headroom "
-                "above the fluid", stacklevel=3)
+                "above the fluid", stacklevel=4)
 
     def _fail(self, cause: str):
         raise SimulationError(self.step_count, self.time, cause, self.explicit.last_good_state())
