@@ -68,9 +68,9 @@ class Simulation:
         self.spacing = scene.spacing
         self.lattice = LatticeConstants.of(self.dim, self.spacing, self.numerics)
         self.time, self.step_count = 0.0, 0
-        # when the fluid lost its last free-surface row after having one (_watch_surface)
+        # when a fluid that began with a free surface lost its last one (_watch_surface)
         self.surface_lost_at: float | None = None
-        self._had_surface = False
+        self._began_with_surface: bool | None = None
         self.kernels: Counter = Counter()        # launches per kernel name
         self.stage_seconds: Counter = Counter()  # wall seconds per stage (CPU: synchronous)
 
@@ -241,13 +241,15 @@ class Simulation:
             self._fail(too_fast)
 
     def _watch_surface(self):
-        """Warn once when a fluid that had a free surface has none left: it has risen to
-        the lid (the bubble-rise column's number-density-held liquid grew 2% in 0.1 s as
-        its lattice disordered, and its 4-spacing headroom filled; BENCHMARKS.md). From then
-        on the tank is closed and full, its pressure fixed only up to a constant."""
-        if self.poisson.surface_rows > 0:
-            self._had_surface = True
-        elif self._had_surface and self.surface_lost_at is None:
+        """Warn once when a fluid that began (this run's first step) with a free surface
+        has none left: it has risen to the lid (the bubble-rise column's liquid grew 2% in
+        0.1 s at n* = n0 as its lattice disordered, and filled its 4-spacing headroom;
+        BENCHMARKS.md). From then on the tank is closed and full, its pressure fixed only
+        up to a constant. (A tank full from the start is warned about at construction.)"""
+        rows = self.poisson.surface_rows
+        if self._began_with_surface is None:
+            self._began_with_surface = rows > 0
+        elif self._began_with_surface and rows == 0 and self.surface_lost_at is None:
             self.surface_lost_at = self.time
             warnings.warn(
                 f"t = {self.time:.6g} s (step {self.step_count}): no free-surface row is left: "

@@ -66,7 +66,8 @@ def test_an_evenly_stretched_interior_is_not_a_free_surface():
 
 def test_losing_the_last_free_surface_row_warns_once():
     """A fluid that rises to the lid (the bubble column's did, BENCHMARKS.md) leaves a
-    closed, full tank: the run warns once and keeps the time."""
+    closed, full tank: the run warns once and keeps the time; one that began without a
+    free surface does not (a full tank is warned about when it is built)."""
     water = mps.Fluid("water", density=1000.0, kinematic_viscosity=1e-6)
     scene = mps.Scene(dim=2, spacing=L0)
     scene.tank((0.0, 0.0), (0.1, 0.1))
@@ -80,6 +81,11 @@ def test_losing_the_last_free_surface_row_warns_once():
     with pytest.warns(UserWarning, match="no free-surface row is left.*headroom"):
         sim._watch_surface()
     assert sim.surface_lost_at == pytest.approx(sim.time)
+    full = mps.Simulation(scene, dt=1e-4)   # began without one (a full tank): never
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         sim._watch_surface()                # once only
+        for rows in (0, 12, 0):
+            full.poisson.surface_rows = rows
+            full._watch_surface()
+    assert full.surface_lost_at is None
