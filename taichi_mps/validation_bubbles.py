@@ -58,25 +58,32 @@ def gas_pieces(state: dict, spacing: float, gas: int = 1) -> int:
     return int(labels.max(initial=-1) + 1)
 
 
+def largest_piece(state: dict, spacing: float, gas: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """(gas mask, mask over the gas particles of the largest piece: the bubble)."""
+    is_gas, labels = gas_piece_labels(state, spacing, gas)
+    return is_gas, labels == np.argmax(np.bincount(labels))
+
+
 def bubble_volume(state: dict, n0: float, spacing: float, gas: int = 1) -> tuple[float, int]:
     """(volume of the largest piece of gas, sum l0^d n0 / n_i over it; gas particles
     outside it). The whole gas's sum (gas_volume) also counts the particles shed from it
     (and read each as the cavity the liquid left round it, n0 / n without bound, until
     lone gas particles acted as liquid: pressure/two_fluid.py)."""
-    is_gas, labels = gas_piece_labels(state, spacing, gas)
-    if len(labels) == 0:
+    if not gas_state(state, gas)[0].any():
         return 0.0, 0
-    main = labels == np.argmax(np.bincount(labels))
+    is_gas, main = largest_piece(state, spacing, gas)
     volume = _particle_volume(state["number_density"][is_gas][main], n0, spacing,
                               state["position"].shape[1])
     return volume, int((~main).sum())
 
 
-def aspect_ratio(state: dict, gas: int = 1) -> float:
-    """Height over width of the gas from its second moments (E = 1 for a circle;
-    < 1 for a bubble flattened along the rise)."""
-    is_gas, _ = gas_state(state, gas)
-    x = state["position"][is_gas]
+def aspect_ratio(state: dict, spacing: float, gas: int = 1) -> float:
+    """Height over width of the bubble (the largest piece of gas) from its second moments
+    (E = 1 for a circle; < 1 for a bubble flattened along the rise). Over all the gas, a
+    trail of shed particles read as height: E = 1.21 for the 57:1 bubble at 0.19 s, 0.53
+    for its largest piece (BENCHMARKS.md)."""
+    is_gas, main = largest_piece(state, spacing, gas)
+    x = state["position"][is_gas][main]
     cov = np.cov((x - x.mean(axis=0)).T)
     return float(math.sqrt(cov[1, 1] / cov[0, 0]))
 
@@ -207,7 +214,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
             v_main, outside = bubble_volume(s, sim.lattice.n0, sim.spacing)
             main_volume.append(v_main / volume0)
             shed.append(outside)
-            aspect.append(aspect_ratio(s))
+            aspect.append(aspect_ratio(s, sim.spacing))
             top = float(s["position"][is_gas, 1].max())
             if top > surface - 0.5 * d:   # near the free surface: no longer rising freely
                 stopped = "surface"
@@ -235,7 +242,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         "terminal_velocity": v_terminal, "terminal": drift < 0.03, "window_drift": drift,
         "tomiyama_velocity": predicted, "error": v_terminal / predicted - 1.0,
         "reynolds": liquid.density * v_terminal * d / mu_l,
-        "aspect_ratio": aspect_ratio(state), "pieces": gas_pieces(state, sim.spacing),
+        "aspect_ratio": aspect_ratio(state, sim.spacing), "pieces": gas_pieces(state, sim.spacing),
         "volume_min": float(np.min(volume)), "volume_max": float(np.max(volume)),
         "bubble_volume_min": float(np.min(main_volume)),
         "bubble_volume_max": float(np.max(main_volume)), "shed_max": int(np.max(shed)),
@@ -295,12 +302,13 @@ def shapes_figure(results: list, out, at: dict | None = None) -> Path:
         if at and r["case"] in at:
             snapshots = [np.load(f) for f in sorted((out / r["case"]).glob("snapshot_*.npz"))]
             s = min(snapshots, key=lambda q: abs(float(q["time"]) - at[r["case"]]))
-        is_gas = (s["kind"] == Kind.FLUID) & (s["fluid"] == 1)
+        is_gas, main = largest_piece(s, r["spacing"])
         x = s["position"][is_gas]
-        c = x.mean(axis=0)
-        ax.plot((x[:, 0] - c[0]) * 1e3, (x[:, 1] - c[1]) * 1e3, ".", ms=3)
+        c = x[main].mean(axis=0)   # centred on the bubble; shed gas drawn too, lighter
+        ax.plot((x[main, 0] - c[0]) * 1e3, (x[main, 1] - c[1]) * 1e3, ".", ms=3)
+        ax.plot((x[~main, 0] - c[0]) * 1e3, (x[~main, 1] - c[1]) * 1e3, ".", ms=3, alpha=0.3)
         ax.set_aspect("equal")
-        ax.set(title=f"{r['case']}, t = {float(s['time']):.3f} s: E = {aspect_ratio(s):.2f}\n"
+        ax.set(title=f"{r['case']}, t = {float(s['time']):.3f} s: E = {aspect_ratio(s, r['spacing']):.2f}\n"
                      f"V = {r['terminal_velocity']:.3f} m/s ({r['error']:+.0%} vs Tomiyama)",
                xlabel="x [mm]", ylabel="y [mm]")
     _save(fig, out, "shapes")

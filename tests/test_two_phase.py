@@ -298,6 +298,20 @@ def test_bubble_volume_leaves_out_shed_particles():
     assert volume == pytest.approx(9 * l0**2) and shed == 1
 
 
+def test_aspect_ratio_is_the_bubbles_not_its_trails():
+    """A lattice disc of gas (R = 10 l0) and a trail of 20 shed particles below it: E is
+    the disc's (1 within 2%), where the whole gas's second moments read 1.9."""
+    l0 = 1e-3
+    grid = np.array([(i, j) for i in range(-10, 11) for j in range(-10, 11) if i * i + j * j <= 100])
+    trail = np.array([(0, -13 - 2 * k) for k in range(20)])
+    position = l0 * np.vstack([grid, trail]).astype(float)
+    state = {"position": position, "kind": np.zeros(len(position), dtype=int),
+             "fluid": np.ones(len(position), dtype=int)}
+    assert vb.aspect_ratio(state, l0) == pytest.approx(1.0, abs=0.02)
+    cov = np.cov((position - position.mean(axis=0)).T)
+    assert np.sqrt(cov[1, 1] / cov[0, 0]) > 1.8   # what the whole gas reads
+
+
 def test_bubble_rise_validation_writes_its_outputs(tmp_path):
     """The rise case end to end on a very coarse lattice (the sphere-cap bubble, d = 11.7 mm
     = 20 l0), 0.006 s: a velocity plot, the final state, frames and honest flags."""
