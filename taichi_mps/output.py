@@ -34,7 +34,7 @@ from .timeseries import CsvSeries
 
 STATS_COLUMNS = [
     "t", "step", "dt", "kinetic_energy", "max_speed", "courant", "ppe_iterations",
-    "ppe_residual", "fluid_particles", "particles", "wall_seconds",
+    "ppe_residual", "fluid_particles", "particles", "surface_rows", "wall_seconds",
 ]
 COLOR_QUANTITIES = ("speed", "pressure", "kind")
 
