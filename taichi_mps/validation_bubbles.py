@@ -59,8 +59,11 @@ def gas_pieces(state: dict, spacing: float, gas: int = 1) -> int:
 
 
 def largest_piece(state: dict, spacing: float, gas: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """(gas mask, mask over the gas particles of the largest piece: the bubble)."""
+    """(gas mask, mask over the gas particles of the largest piece: the bubble; empty
+    without gas)."""
     is_gas, labels = gas_piece_labels(state, spacing, gas)
+    if len(labels) == 0:
+        return is_gas, np.zeros(0, dtype=bool)
     return is_gas, labels == np.argmax(np.bincount(labels))
 
 
@@ -69,9 +72,9 @@ def bubble_volume(state: dict, n0: float, spacing: float, gas: int = 1) -> tuple
     outside it). The whole gas's sum (gas_volume) also counts the particles shed from it
     (and read each as the cavity the liquid left round it, n0 / n without bound, until
     lone gas particles acted as liquid: pressure/two_fluid.py)."""
-    if not gas_state(state, gas)[0].any():
-        return 0.0, 0
     is_gas, main = largest_piece(state, spacing, gas)
+    if len(main) == 0:
+        return 0.0, 0
     volume = _particle_volume(state["number_density"][is_gas][main], n0, spacing,
                               state["position"].shape[1])
     return volume, int((~main).sum())
