@@ -343,7 +343,19 @@ HYSING_REFERENCE = {
         "min_circularity": 0.9013, "min_circularity_time": 1.9041},
     2: {"max_velocity": 0.2502, "max_velocity_time": 0.7317, "final_centroid": 1.1380},
 }
-HYSING_SERIES = ("t", "velocity", "centroid", "circularity")
+HYSING_SERIES = ("t", "velocity", "centroid", "circularity", "column_flux")
+
+
+def column_flux(state: dict, height: float, spacing: float) -> float:
+    """Net volume flux per unit width up through the line y = height, both fluids: the
+    mean vertical velocity of the fluid particles within one spacing of it. Over a closed
+    floor an incompressible column has none at any height; here it is the rate at which
+    the fluid below the line gains volume (MPS's particle volume is not conserved: as the
+    arrangement disorders at n = n0, it spreads, BENCHMARKS.md), and everything above
+    the line, the bubble at its centroid included, moves up with it."""
+    fluid = state["kind"] == Kind.FLUID
+    band = fluid & (np.abs(state["position"][:, 1] - height) < spacing)
+    return float(state["velocity"][band, 1].mean()) if band.any() else 0.0
 
 
 def circularity(state: dict, spacing: float, gas: int = 1) -> float:
@@ -388,22 +400,31 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
     out, writer = _frame_writer(sim, out, f"case{case}", frames)
     volume0 = gas_volume(sim.state(), sim.lattice.n0, sim.spacing)
     surface0 = surface_height(sim.state(), sim.spacing)
-    t, velocity, centroid, circle, volume, pieces = [], [], [], [], [], []
+    t, velocity, centroid, circle, volume, pieces, flux = [], [], [], [], [], [], []
 
     def sample(s):
         is_gas, _ = gas_state(s)
         t.append(sim.time)
         velocity.append(float(s["velocity"][is_gas, 1].mean()))
         centroid.append(float(s["position"][is_gas, 1].mean()))
+        flux.append(column_flux(s, centroid[-1], sim.spacing))
         circle.append(circularity(s, sim.spacing))
         volume.append(gas_volume(s, sim.lattice.n0, sim.spacing) / volume0)
         pieces.append(gas_pieces(s, sim.spacing))
 
     stopped, cost = _run_sampled(sim, until, every, sample, writer, frame_every=0.05)
     fastest, roundest = int(np.argmax(velocity)), int(np.argmin(circle))
+    # the rise relative to the column round the bubble: the benchmark's incompressible
+    # column has no net flux, so there the two are one
+    relative = np.array(velocity) - np.array(flux)
+    fastest_relative = int(np.argmax(relative))
     result = {
         "case": case, "spacing": spacing, "dt": dt, "settings": settings,
         "max_velocity": velocity[fastest], "max_velocity_time": t[fastest],
+        "column_flux_at_max": flux[fastest],
+        "max_relative_velocity": float(relative[fastest_relative]),
+        "max_relative_velocity_time": t[fastest_relative],
+        "max_column_flux": float(np.max(np.abs(flux))),
         "final_centroid": centroid[-1], "min_circularity": circle[roundest],
         "min_circularity_time": t[roundest], "volume_min": float(np.min(volume)),
         "volume_max": float(np.max(volume)), "pieces_max": int(np.max(pieces)),
@@ -415,7 +436,8 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
     result["reference"] = reference
     result["errors"] = {k: result[k] / v - 1.0 for k, v in reference.items()
                         if k != "final_centroid" or abs(t[-1] - 3.0) < 0.5 * every}
-    result.update(t=t, velocity=velocity, centroid=centroid, circularity=circle)
+    result.update(t=t, velocity=velocity, centroid=centroid, circularity=circle,
+                  column_flux=flux)
     if out is not None:
         plt = _plt()
         fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
@@ -423,6 +445,8 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
                                   ("rise velocity", "centroid y", "circularity"), strict=True):
             ax.plot(t, result[key], label=f"MPS, l0 = R / {0.25 / spacing:.0f}")
             ax.set(xlabel="t", ylabel=label)
+        axes[0].plot(t, relative, "--", lw=1, label="MPS, relative to the column (v - flux)")
+        axes[0].plot(t, flux, ":", lw=1, label="column's net flux at the centroid")
         axes[0].plot(reference["max_velocity_time"], reference["max_velocity"], "k*", ms=10,
                      label="Hysing et al. 2009: maximum")
         axes[1].plot(3.0, reference["final_centroid"], "k*", ms=10, label="Hysing et al.: t = 3")

@@ -357,6 +357,22 @@ def test_bubble_rise_validation_writes_its_outputs(tmp_path):
     assert vb.velocity_figure([r], tmp_path).stat().st_size > 0
 
 
+def test_column_flux_is_the_mean_vertical_velocity_across_the_line():
+    """The net flux through y = h: the fluid within one spacing of the line, walls left
+    out; zero where the fluid there rests, whatever moves elsewhere."""
+    l0 = 0.1
+    x = np.stack(np.meshgrid(*[np.arange(0.0, 1.0, l0) + 0.5 * l0] * 2), axis=-1).reshape(-1, 2)
+    kind = np.where(x[:, 0] < l0, Kind.WALL, Kind.FLUID)
+    velocity = np.zeros_like(x)
+    velocity[:, 1] = np.where(x[:, 1] > 0.5, 0.3, 0.0)   # the upper half rises
+    velocity[kind == Kind.WALL, 1] = 5.0                  # walls never count
+    state = {"position": x, "velocity": velocity, "kind": kind}
+    assert vb.column_flux(state, 0.8, l0) == pytest.approx(0.3)
+    assert vb.column_flux(state, 0.2, l0) == 0.0
+    # at y = 0.5 the band holds the rows at 0.45 (resting) and 0.55 (rising)
+    assert vb.column_flux(state, 0.5, l0) == pytest.approx(0.15)
+
+
 @pytest.fixture(scope="module")
 def hysing_coarse(tmp_path_factory):
     """Hysing et al.'s test case 1 on a coarse lattice (R = 10 l0, dt = 2e-3), to t = 1.2:
@@ -377,7 +393,18 @@ def test_hysing_bubble_rises_in_one_piece_and_writes_its_outputs(hysing_coarse):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 4: the peak rise velocity is 26% above the "
-                   "benchmark's at R = 10 l0 (12% at R = 20 l0) and comes too early")
+                   "benchmark's at R = 10 l0 (12% at R = 20 l0) and comes too early: the "
+                   "column round the bubble gains volume (the next test)")
 def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
     r, _ = hysing_coarse
     assert abs(r["errors"]["max_velocity"]) < 0.05
+
+
+@pytest.mark.xfail(strict=True, reason="issue 4: the MPS liquid gains volume as its "
+                   "arrangement disorders, and the column round the bubble rises with it: "
+                   "23% of the bubble's peak rise velocity at R = 10 l0 (BENCHMARKS.md)")
+def test_hysing_column_has_no_net_flux_at_the_bubble(hysing_coarse):
+    """Over its closed floor an incompressible column has no net flux at any height:
+    at the bubble's centroid, what there is stays below 5% of the peak rise velocity."""
+    r, _ = hysing_coarse
+    assert r["max_column_flux"] < 0.05 * r["max_velocity"]
