@@ -37,7 +37,7 @@ from .numerics import LatticeConstants, Numerics, check_capillary_time_step, che
 from .particles import Kind, ParticleSet
 from .pressure.gradient import PressureGradient
 from .pressure.poisson import PressurePoisson
-from .pressure.two_fluid import TwoFluidCoupling
+from .pressure.two_fluid import TwoFluidCoupling, resting_pressure
 from .scene import PIPE_EXTENSION, Scene
 
 
@@ -122,6 +122,12 @@ class Simulation:
         if len(fluids) == 2:
             coupling = TwoFluidCoupling(self.particles, self.neighbors, self.lattice, self.numerics,
                                         fluids)
+            # the gas starts at the pressure of its surroundings (two_fluid.py, "The start")
+            start = np.zeros(capacity)
+            start[:n] = resting_pressure(layout.position, layout.kind, fid, coupling.gas,
+                                         [f.density for f in fluids], scene.gravity,
+                                         self.spacing)
+            self.particles.pressure.from_numpy(start)
         explicit_effects = []
         if Gravity.wanted(scene):
             explicit_effects.append(Gravity(scene.gravity))

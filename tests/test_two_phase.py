@@ -269,6 +269,56 @@ def test_resting_bubble_in_a_thin_liquid_stays_at_rest():
     assert jump == pytest.approx(0.01 / 1.5e-3, rel=0.05)
 
 
+def _deep_column(spacing):
+    """Hysing et al.'s case-1 column (a 0.25 bubble under 1.5 of liquid), its gas with
+    air's bulk modulus (the two-phase default)."""
+    liquid = mps.Fluid("liquid", density=1000.0, kinematic_viscosity=0.01, surface_tension=24.5)
+    gas = mps.Fluid("gas", density=100.0, kinematic_viscosity=0.01)
+    scene = mps.Scene(dim=2, spacing=spacing)
+    scene.tank(lo=(0.0, 0.0), hi=(1.0, 2.25), slip=("x-", "x+"))
+    scene.block(liquid, lo=(0.0, 0.0), hi=(1.0, 2.0))
+    scene.bubble(gas, center=(0.5, 0.5), radius=0.25)
+    scene.gravity = (0.0, -0.98)
+    return scene
+
+
+def test_resting_pressure_is_the_columns():
+    """The start pressure: rho_l g (H - y) in the liquid and the walls, the liquid's at
+    the bubble's centroid plus the gas's own hydrostatic part in the gas."""
+    from taichi_mps.pressure.two_fluid import resting_pressure
+
+    scene = _deep_column(0.05)
+    layout = scene.layout()
+    fluid = layout.fluid.astype(int)
+    p = resting_pressure(layout.position, layout.kind, fluid, 1, [1000.0, 100.0],
+                         scene.gravity, scene.spacing)
+    y = layout.position[:, 1]
+    liquid, gas = (layout.kind == Kind.FLUID) & (fluid == 0), fluid == 1
+    assert p[liquid] == pytest.approx(980.0 * (2.0 - y[liquid]))
+    y_c = y[gas].mean()
+    assert p[gas] == pytest.approx(980.0 * (2.0 - y_c) + 98.0 * (y_c - y[gas]))
+    floor = (layout.kind == Kind.WALL) & (y < 0.0)
+    assert p[floor] == pytest.approx(980.0 * (2.0 - y[floor]))
+    assert np.all(p[layout.kind == Kind.DUMMY] == 0.0)
+
+
+def test_gas_with_airs_modulus_carries_its_column_from_the_start():
+    """Started at p = 0, the gas had to compress before it carried the 1.5 kPa column
+    above it: the liquid fell (its floor at 18% of rho g H at t = 0.02 s, its mean
+    velocity -0.036 m/s at t = 0.05 s) and then bounced. Started at rest pressure, the
+    liquid stays up."""
+    sim = mps.Simulation(_deep_column(0.05), dt=2e-3, source_term="mixed")
+    assert sim.state()["pressure"].max() > 0.0
+    floor = []
+    while sim.time < 0.05 - 1e-9:
+        sim.step()
+        s = sim.state()
+        liquid = (s["kind"] == Kind.FLUID) & (s["fluid"] == 0)
+        floor.append(s["pressure"][liquid & (s["position"][:, 1] < 0.1)].mean())
+    assert min(floor) > 0.8 * 1000.0 * 0.98 * 1.95   # the lowest row's depth
+    assert abs(s["velocity"][liquid, 1].mean()) < 0.005
+
+
 def test_coarse_bubble_rises_in_one_piece():
     """A buoyant bubble (R = 15 l0, d = 3 mm, Eo = 0.6) over 0.008 s: it rises, stays one
     piece, and keeps its volume within 2%. Eq. (3), as the paper (Eq. (4) blows up here

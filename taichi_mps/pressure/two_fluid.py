@@ -91,6 +91,12 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   gradient, its neighbours see it as liquid, and the surface tension's colour leaves it
   out. It keeps its fluid, mass and viscosity, and is gas again when gas comes within
   re_n (it rejoins a bubble it meets).
+- *The start*: the particles start at rest at the pressure of a resting column
+  (:func:`resting_pressure`), not at p = 0. The compressibility term acts on the change
+  of pressure, so a gas that starts at 0 must first compress until it carries the column
+  above it: under Hysing's 1.5 kPa column with air's modulus the whole liquid fell (the
+  floor at 351 Pa against rho g H = 1911 Pa at t = 0.02 s) and bounced on the bubble
+  (3278 Pa at t = 0.18 s; BENCHMARKS.md).
 - *Limits*: at most MAX_PIECES levels (further pieces share the last one); a bubble
   reaching a free surface is not vented.
 """
@@ -107,6 +113,63 @@ AIR_BULK_MODULUS = 1.4 * 101325.0   # Pa: adiabatic bulk modulus of air at 1 atm
 
 GAS_SOLVE, LIQUID_SOLVE = 0, 1
 MAX_PIECES = 256  # pressure levels; further pieces share the last one
+
+
+def resting_pressure(position, kind, fluid, gas: int, densities, gravity,
+                     spacing: float) -> np.ndarray:
+    """The pressure of the scene at rest: in the liquid, rho_l |g| times its depth below
+    the top of the fluid in its column (columns one spacing wide, across gravity); in each
+    piece of gas (particles closer than 1.5 l0), the liquid's pressure at the piece's
+    centroid plus the gas's own hydrostatic part; a wall particle, its nearest fluid
+    particle's pressure plus the liquid's hydrostatic step between them. The Laplace
+    jump is left to the first solve (sigma / R over air's modulus is ~1e-3 of the
+    bubble's volume). Dummies carry no pressure (0)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    g = np.asarray(gravity, float)
+    pressure = np.zeros(len(position))
+    is_fluid = kind == Kind.FLUID
+    if not np.any(g) or not np.any(is_fluid):
+        return pressure
+    rho_gas, rho_liquid = densities[gas], densities[1 - gas]
+    weight = float(np.linalg.norm(g))
+    down = g / weight
+    height = -position @ down
+    across = position - np.outer(position @ down, down)      # columns across gravity
+    _, column = np.unique(np.round(across / spacing).astype(np.int64), axis=0,
+                          return_inverse=True)
+    column = column.ravel()
+    top = np.full(column.max() + 1, -np.inf)
+    np.maximum.at(top, column[is_fluid], height[is_fluid])
+
+    def liquid_pressure(index, h):
+        return rho_liquid * weight * np.maximum(top[column[index]] + 0.5 * spacing - h, 0.0)
+
+    pressure[is_fluid] = liquid_pressure(np.flatnonzero(is_fluid), height[is_fluid])
+    gas_index = np.flatnonzero(is_fluid & (fluid == gas))
+    if len(gas_index):
+        pairs = cKDTree(position[gas_index]).query_pairs(1.5 * spacing, output_type="ndarray")
+        n = len(gas_index)
+        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+        labels = connected_components(graph, directed=False)[1]
+        for k in range(labels.max() + 1):
+            members = gas_index[labels == k]
+            h_c = float(height[members].mean())
+            # the column of the member nearest the centroid
+            middle = members[np.argmin(np.linalg.norm(
+                position[members] - position[members].mean(axis=0), axis=1))]
+            level = liquid_pressure(np.array([middle]), h_c)[0]
+            pressure[members] = level + rho_gas * weight * (h_c - height[members])
+    is_wall = kind == Kind.WALL
+    if np.any(is_wall):
+        fluid_index = np.flatnonzero(is_fluid)
+        _, nearest = cKDTree(position[fluid_index]).query(position[is_wall])
+        nearest = fluid_index[nearest]
+        step = rho_liquid * weight * (height[nearest] - height[is_wall])
+        pressure[is_wall] = np.maximum(pressure[nearest] + step, 0.0)
+    return pressure
 
 
 def gradient_normaliser_table(dim: int, re: float) -> list[tuple[float, int]]:
