@@ -304,9 +304,9 @@ def test_resting_pressure_is_the_columns():
 
 def test_gas_with_airs_modulus_carries_its_column_from_the_start():
     """Started at p = 0, the gas had to compress before it carried the 1.5 kPa column
-    above it: the liquid fell (its floor at 18% of rho g H at t = 0.02 s, its mean
-    velocity -0.036 m/s at t = 0.05 s) and then bounced. Started at rest pressure, the
-    liquid stays up."""
+    above it: the liquid fell and then bounced (at l0 = 0.025: the floor at 18% of rho g
+    H at t = 0.02 s, the liquid's mean velocity -0.036 m/s at t = 0.05 s; here the floor
+    read 163 Pa at the first step). Started at its resting pressure, the liquid stays up."""
     sim = mps.Simulation(_deep_column(0.05), dt=2e-3, source_term="mixed")
     assert sim.state()["pressure"].max() > 0.0
     floor = []
