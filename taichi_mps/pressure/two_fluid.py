@@ -117,38 +117,44 @@ MAX_PIECES = 256  # pressure levels; further pieces share the last one
 
 def resting_pressure(position, kind, fluid, gas: int, densities, gravity,
                      spacing: float) -> np.ndarray:
-    """The pressure of the scene at rest: in the liquid, rho_l |g| times its depth below
-    the top of the fluid in its column (columns one spacing wide, across gravity); in each
-    piece of gas (particles closer than 1.5 l0), the liquid's pressure at the piece's
-    centroid plus the gas's own hydrostatic part; a wall particle, its nearest fluid
-    particle's pressure plus the liquid's hydrostatic step between them. The Laplace
-    jump is left to the first solve (sigma / R over air's modulus is ~1e-3 of the
-    bubble's volume). Dummies carry no pressure (0)."""
+    """The pressure of the scene at rest, from the weight of the fluid above each particle
+    in its column (columns one spacing wide, across gravity): each particle adds rho l0
+    |g|, gas under liquid counting as liquid (a bubble does not lighten the column below
+    it: at rest the pressure under a bubble is the liquid's at that depth); a piece of
+    gas (particles closer than 1.5 l0) takes that pressure at its centroid plus its own
+    hydrostatic part; a wall particle, its nearest fluid particle's plus the liquid's
+    hydrostatic step between them. The Laplace jump is left to the first solve (sigma / R
+    over air's modulus is ~1e-3 of a bubble's volume). Dummies carry no pressure (0)."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
 
     g = np.asarray(gravity, float)
     pressure = np.zeros(len(position))
-    is_fluid = kind == Kind.FLUID
-    if not np.any(g) or not np.any(is_fluid):
+    fluid_index = np.flatnonzero(kind == Kind.FLUID)
+    if not np.any(g) or len(fluid_index) == 0:
         return pressure
     rho_gas, rho_liquid = densities[gas], densities[1 - gas]
     weight = float(np.linalg.norm(g))
     down = g / weight
     height = -position @ down
-    across = position - np.outer(position @ down, down)      # columns across gravity
-    _, column = np.unique(np.round(across / spacing).astype(np.int64), axis=0,
-                          return_inverse=True)
+    across = (position - np.outer(position @ down, down))[fluid_index]   # across gravity
+    # columns: lattice offsets from the lowest coordinates (whole spacings on a lattice)
+    _, column = np.unique(np.round((across - across.min(axis=0)) / spacing).astype(np.int64),
+                          axis=0, return_inverse=True)
     column = column.ravel()
-    top = np.full(column.max() + 1, -np.inf)
-    np.maximum.at(top, column[is_fluid], height[is_fluid])
-
-    def liquid_pressure(index, h):
-        return rho_liquid * weight * np.maximum(top[column[index]] + 0.5 * spacing - h, 0.0)
-
-    pressure[is_fluid] = liquid_pressure(np.flatnonzero(is_fluid), height[is_fluid])
-    gas_index = np.flatnonzero(is_fluid & (fluid == gas))
+    # down each column from its top: the weight above, half of each particle's own
+    order = np.lexsort((-height[fluid_index], column))
+    starts = np.flatnonzero(np.r_[True, np.diff(column[order]) != 0])
+    is_gas = fluid[fluid_index] == gas
+    rho = np.zeros(len(position))            # the density each particle weighs with
+    for lo, hi in zip(starts, np.r_[starts[1:], len(order)], strict=True):
+        run = order[lo:hi]
+        under_liquid = np.maximum.accumulate(~is_gas[run])   # liquid at or above
+        rho_run = np.where(is_gas[run] & ~under_liquid, rho_gas, rho_liquid)
+        rho[fluid_index[run]] = rho_run
+        pressure[fluid_index[run]] = weight * spacing * (np.cumsum(rho_run) - 0.5 * rho_run)
+    gas_index = fluid_index[is_gas]
     if len(gas_index):
         pairs = cKDTree(position[gas_index]).query_pairs(1.5 * spacing, output_type="ndarray")
         n = len(gas_index)
@@ -156,15 +162,13 @@ def resting_pressure(position, kind, fluid, gas: int, densities, gravity,
         labels = connected_components(graph, directed=False)[1]
         for k in range(labels.max() + 1):
             members = gas_index[labels == k]
-            h_c = float(height[members].mean())
-            # the column of the member nearest the centroid
-            middle = members[np.argmin(np.linalg.norm(
-                position[members] - position[members].mean(axis=0), axis=1))]
-            level = liquid_pressure(np.array([middle]), h_c)[0]
+            centre = position[members].mean(axis=0)
+            middle = members[np.argmin(np.linalg.norm(position[members] - centre, axis=1))]
+            h_c = float(-centre @ down)
+            level = pressure[middle] + rho[middle] * weight * (height[middle] - h_c)
             pressure[members] = level + rho_gas * weight * (h_c - height[members])
     is_wall = kind == Kind.WALL
     if np.any(is_wall):
-        fluid_index = np.flatnonzero(is_fluid)
         _, nearest = cKDTree(position[fluid_index]).query(position[is_wall])
         nearest = fluid_index[nearest]
         step = rho_liquid * weight * (height[nearest] - height[is_wall])
