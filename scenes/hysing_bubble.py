@@ -14,7 +14,8 @@ g = 0.98, tracked for 3 time units:
 Both fluids of the benchmark are incompressible, so the gas takes water's bulk modulus
 (2.2 GPa; a two-phase scene's gas is air, 1.4 x 101325 Pa, by default). With air's,
 even started at its resting pressure, the bubble breathes with the column: at R = 20 l0
-its peak rose to 0.3320 (t = 0.46), the column's flux there to 0.0825 (BENCHMARKS.md).
+its peak rose to 0.3320 (t = 0.46), the column's flux there to 0.0825 (before shifting's
+anti-pairing term; BENCHMARKS.md).
 
 Particle shifting is on (A = 2, effects/shifting.py): without it, at R = 20 l0, the
 rise velocity overshot the benchmark's peak by 41% and the bubble then nearly stopped

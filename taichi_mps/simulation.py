@@ -151,7 +151,7 @@ class Simulation:
         self.shifting = None
         if Shifting.wanted(self.numerics):
             self.shifting = Shifting(self.particles, self.neighbors, self.lattice, self.numerics,
-                                     walls)
+                                     walls, liquid=densest)
         self.boundaries = None
         if open_ends:
             self.boundaries = InflowOutflow(

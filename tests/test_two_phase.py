@@ -453,14 +453,15 @@ def test_hysing_bubble_rises_in_one_piece_and_writes_its_outputs(hysing_coarse):
     assert r["final_centroid"] - 0.5 > 0.15          # risen by more than 0.6 R
     assert 0.9 < r["volume_min"] <= r["volume_max"] < 1.1   # the gas within 10%
     assert 0.85 < r["min_circularity"] < 0.99        # it deforms, mildly, as the benchmark's
-    assert abs(r["surface_rise"]) < 0.02             # the liquid grows by < 2% of its depth
+    # the liquid grows by < 1.25% of its depth (1.5% before shifting's anti-pairing term)
+    assert abs(r["surface_rise"]) < 0.0125
     for name in ("case1.png", "case1.json", "case1/frame_00000.png", "case1/video.mp4"):
         assert (out / name).stat().st_size > 0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 4: the peak rise velocity is 26% above the "
-                   "benchmark's at R = 10 l0 (12% at R = 20 l0) and comes too early: the "
-                   "column round the bubble gains volume (the next test)")
+@pytest.mark.xfail(strict=True, reason="issue 4: the peak rise velocity is 18% above the "
+                   "benchmark's at R = 10 l0 (0.4% below at R = 20 l0, but at t = 0.44, "
+                   "not 0.92): the column round the bubble gains volume (the next test)")
 def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
     r, _ = hysing_coarse
     assert abs(r["errors"]["max_velocity"]) < 0.05
@@ -468,7 +469,7 @@ def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
 
 @pytest.mark.xfail(strict=True, reason="issue 4: the MPS liquid gains volume as its "
                    "arrangement disorders, and the column round the bubble rises with it: "
-                   "23% of the bubble's peak rise velocity at R = 10 l0 (BENCHMARKS.md)")
+                   "22% of the bubble's peak rise velocity at R = 10 l0 (BENCHMARKS.md)")
 def test_hysing_column_has_no_net_flux_at_the_bubble(hysing_coarse):
     """Over its closed floor an incompressible column has no net flux at any height:
     at the bubble's centroid, what there is stays below 5% of the peak rise velocity."""

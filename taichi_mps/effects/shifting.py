@@ -2,7 +2,9 @@
 velocity-scaled coefficient of Skillen, Lind, Stansby & Rogers 2013, Comput. Methods
 Appl. Mech. Eng. 265:163):
 
-    dr_i = -A |u_i| dt g_i,   g_i = (d l0 / n0) sum_j (r_j - r_i) w(r_ij) / |r_ij|^2,
+    dr_i = -A |u_i| dt g_i,
+    g_i = (d l0 / n0) sum_j f_ij (r_j - r_i) w(r_ij) / |r_ij|^2,
+    f_ij = 1 + R (w(r_ij) / w(l0))^4   (the liquid away from the free surface; else 1),
 
 re = re_number_density, j over every particle (both fluids, walls, dummies, mirrors and
 the virtual wall sites), A = ``numerics.shifting``. g_i is a dimensionless concentration
@@ -15,13 +17,24 @@ lanes with gaps between them in a wake. Moving each particle a little down g res
 an even arrangement; the shift scales with the particle's own displacement |u| dt, so
 still liquid is left alone.
 
+The factor with R = 0.2 is Lind et al.'s anti-pairing term (after Monaghan 2000): a close
+neighbour repels more than its share of the gradient, so pairs and lanes, which the plain
+gradient barely sees, are pushed apart. Without it the wake of Hysing's bubble paired up
+and lined up at n = n0 (nearest neighbour 0.89 l0, 4th 1.22 l0) on 2.9% more area, and
+the column round the bubble rose with it, carrying the bubble (BENCHMARKS.md, "the column
+breathes"). It acts on the liquid (the densest fluid) away from the free surface: on the
+gas too, gas particles inside Hysing's bubble reached 6.4 m/s and the run stopped at t =
+0.81 s (R = 20 l0); next to free-surface particles too, the paper's coarse 57:1 case
+(l0 = 4e-4 m) threw particles out of the tank at t = 0.0825 s.
+
 Free-surface particles (p = 0 rows) are not shifted: their neighbourhood is cut by the
 surface, and g would carry them out of the liquid. Nor are particles with the other
 fluid within re: shifted across the interface, gas and liquid mixed, and the coarse 57:1
 bubble (l0 = 4e-4 m) broke up at t = 0.048 s (at 0.134 s unshifted); with the interface
-left alone it runs its whole 0.2 s. The velocity is not interpolated to the shifted
-position (a shift is a small fraction of |u| dt). Off by default (A = 0: no kernel);
-A = 2 is Skillen et al.'s value.
+left alone it ran its whole 0.2 s, and with the anti-pairing term to t = 0.1785 s (a
+Courant stop). The velocity is not interpolated to the shifted position (a shift is a
+small fraction of |u| dt). Off by default (A = 0: no kernel); A = 2 is Skillen et al.'s
+value.
 """
 
 import taichi as ti
@@ -35,10 +48,14 @@ from ..runtime import REAL, serial_light_loops
 class Shifting:
     name = "shifting"
 
-    def __init__(self, particles, neighbors, lattice, numerics, walls=None):
+    ANTI_PAIRING = 0.2   # R of Lind et al. (2012), with the power 4
+
+    def __init__(self, particles, neighbors, lattice, numerics, walls=None, liquid=0):
         self.p, self.nb = particles, neighbors
         self.walls, self.has_walls = walls, walls is not None
+        self.liquid = liquid                    # the fluid the anti-pairing term acts on
         self.re = lattice.re_n
+        self.w_l0 = numerics.re_number_density - 1.0   # w(l0)
         self.coefficient = numerics.shifting * particles.dim * lattice.spacing / lattice.n0
         self.shift = ti.Vector.field(particles.dim, REAL, particles.capacity)
 
@@ -47,34 +64,44 @@ class Shifting:
         return numerics.shifting > 0.0
 
     @ti.func
+    def _add(self, rij, r, acc: ti.template()):
+        # acc: g without and with the anti-pairing factor (dim each), then the counts of
+        # the other fluid's neighbours and of the free-surface neighbours
+        w = weight(r, self.re)
+        f = 1.0 + self.ANTI_PAIRING * (w / self.w_l0) ** 4
+        for a in ti.static(range(self.p.dim)):
+            acc[a] += rij[a] * w / (r * r)
+            acc[self.p.dim + a] += rij[a] * w * f / (r * r)
+
+    @ti.func
     def _pair(self, i, j, rij, r, acc: ti.template()):
-        # acc: g (first dim components), then the count of the other fluid's neighbours
         kind = self.p.kind[j]
         if kind != Kind.INACTIVE:
-            g = rij * weight(r, self.re) / (r * r)
-            for a in ti.static(range(self.p.dim)):
-                acc[a] += g[a]
+            self._add(rij, r, acc)
             if kind == Kind.FLUID and self.p.fluid[j] != self.p.fluid[i]:
-                acc[self.p.dim] += 1.0
+                acc[2 * self.p.dim] += 1.0
+            if kind == Kind.FLUID and self.p.free_surface[j] == 1:
+                acc[2 * self.p.dim + 1] += 1.0
 
     @ti.func
     def _virtual_pair(self, i, xv, riv, r, layer, acc: ti.template()):
-        g = riv * weight(r, self.re) / (r * r)
-        for a in ti.static(range(self.p.dim)):
-            acc[a] += g[a]
+        self._add(riv, r, acc)
 
     @ti.kernel
     def apply(self, dt: REAL):
         p = self.p
+        d = ti.static(p.dim)
         for i in range(p.count[None]):
             self.shift[i] = ti.Vector.zero(REAL, p.dim)
             if p.kind[i] == Kind.FLUID and p.free_surface[i] == 0:
-                acc = ti.Vector.zero(REAL, p.dim + 1)
+                acc = ti.Vector.zero(REAL, 2 * d + 2)
                 self.nb.for_each(i, self.re, self._pair, acc)
                 if ti.static(self.has_walls):
                     self.walls.for_each(i, p.position[i], self.re, self._virtual_pair, acc)
-                if acc[p.dim] == 0.0:
-                    g = ti.Vector([acc[a] for a in ti.static(range(p.dim))])
+                if acc[2 * d] == 0.0:
+                    g = ti.Vector([acc[a] for a in ti.static(range(d))])
+                    if p.fluid[i] == self.liquid and acc[2 * d + 1] == 0.0:
+                        g = ti.Vector([acc[d + a] for a in ti.static(range(d))])
                     self.shift[i] = -self.coefficient * p.velocity[i].norm() * dt * g
         ti.loop_config(serialize=ti.static(serial_light_loops()))
         for i in range(p.count[None]):
