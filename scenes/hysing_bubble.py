@@ -17,9 +17,11 @@ even started at its resting pressure, the bubble breathes with the column: at R 
 its peak rose to 0.3320 (t = 0.46), the column's flux there to 0.0825 (before shifting's
 anti-pairing term; BENCHMARKS.md).
 
-Particle shifting is on (A = 2, effects/shifting.py): without it, at R = 20 l0, the
-rise velocity overshot the benchmark's peak by 41% and the bubble then nearly stopped
-(BENCHMARKS.md); ``--set shifting=0`` switches it off.
+Particle shifting is on (A = 2, with Lind et al.'s anti-pairing term, R = 0.2;
+effects/shifting.py). At R = 20 l0, with A = 2 alone the peak rise velocity was 12%
+high, the column round the bubble rising as its wake paired up; without shifting it
+overshot by 41% and the bubble then nearly stopped (BENCHMARKS.md). ``--set
+shifting_pairing=0`` drops the term, ``--set shifting=0`` all shifting.
 
 The side walls are free-slip and the floor no-slip, as in the benchmark. Its top is a
 no-slip lid; here it is a free surface at y = 2 under a lid ``headroom`` higher (a
@@ -60,7 +62,7 @@ def build(case=1, spacing=1.0 / 80, dt=1.0e-3, headroom=0.25):
     scene.block(liquid, lo=(0.0, 0.0), hi=(WIDTH, DEPTH))
     scene.bubble(gas, center=CENTER, radius=RADIUS)
     scene.gravity = (0.0, -GRAVITY)
-    return scene, {"dt": dt, "source_term": "mixed", "shifting": 2.0}
+    return scene, {"dt": dt, "source_term": "mixed", "shifting": 2.0, "shifting_pairing": 0.2}
 
 
 if __name__ == "__main__":

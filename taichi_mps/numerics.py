@@ -55,6 +55,8 @@ class Numerics:
     restitution: float = 0.2         # collision model's coefficient of restitution
     shifting: float = 0.0            # particle shifting coefficient A; 0 switches it off
     #                                  (effects/shifting.py; 2 is Skillen et al.'s value)
+    shifting_pairing: float = 0.0    # R of Lind et al.'s anti-pairing factor in shifting
+    #                                  (0: off; 0.2: theirs; on in scenes/hysing_bubble.py)
     courant_limit: float = 0.4       # the run stops when max|u| dt / l0 exceeds it
     viscous_limit: float = 0.2       # dt must satisfy dt <= viscous_limit l0^2 / nu_max
     neighbor_skin: float = 0.4       # l0; Verlet-list margin, rebuilt when a particle moves skin/2
@@ -77,6 +79,7 @@ class Numerics:
         "collision_distance": (0.0, 0.95),
         "restitution": (0.0, 1.0),
         "shifting": (0.0, 10.0),
+        "shifting_pairing": (0.0, 1.0),
         "courant_limit": (1e-3, 1.0),
         "viscous_limit": (1e-3, 1.0),
         "neighbor_skin": (0.0, 2.0),

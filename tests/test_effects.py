@@ -119,13 +119,14 @@ def test_shifting_runs_only_when_asked_and_leaves_still_liquid_alone():
     launch per step, and it moves a particle by a share of its own displacement |u| dt,
     so a scene at rest stays exactly where it is."""
     assert mps.Simulation(scene(), dt=DT).shifting is None
-    sim = mps.Simulation(scene(), dt=DT, shifting=2.0)
-    assert "shifting" in sim.effects
-    initial = sim.state()
-    for _ in range(3):
-        sim.step()
-    assert sim.kernels["shifting"] == 3
-    assert np.array_equal(sim.state()["position"], initial["position"])
+    for pairing in (0.0, 0.2):   # with and without Lind et al.'s anti-pairing factor
+        sim = mps.Simulation(scene(), dt=DT, shifting=2.0, shifting_pairing=pairing)
+        assert "shifting" in sim.effects
+        initial = sim.state()
+        for _ in range(3):
+            sim.step()
+        assert sim.kernels["shifting"] == 3
+        assert np.array_equal(sim.state()["position"], initial["position"])
 
 
 def test_viscous_with_gravity_launches_both():

@@ -5,6 +5,7 @@ Appl. Mech. Eng. 265:163):
     dr_i = -A |u_i| dt g_i,
     g_i = (d l0 / n0) sum_j f_ij (r_j - r_i) w(r_ij) / |r_ij|^2,
     f_ij = 1 + R (w(r_ij) / w(l0))^4   (the liquid away from the free surface; else 1),
+    R = ``numerics.shifting_pairing`` (0 by default: f = 1),
 
 re = re_number_density, j over every particle (both fluids, walls, dummies, mirrors and
 the virtual wall sites), A = ``numerics.shifting``. g_i is a dimensionless concentration
@@ -17,22 +18,25 @@ lanes with gaps between them in a wake. Moving each particle a little down g res
 an even arrangement; the shift scales with the particle's own displacement |u| dt, so
 still liquid is left alone.
 
-The factor with R = 0.2 is Lind et al.'s anti-pairing term (after Monaghan 2000): a close
-neighbour repels more than its share of the gradient, so pairs and lanes, which the plain
-gradient barely sees, are pushed apart. Without it the wake of Hysing's bubble paired up
-and lined up at n = n0 (nearest neighbour 0.89 l0, 4th 1.22 l0) on 2.9% more area, and
-the column round the bubble rose with it, carrying the bubble (BENCHMARKS.md, "the column
-breathes"). It acts on the liquid (the densest fluid) away from the free surface: on the
-gas too, gas particles inside Hysing's bubble reached 6.4 m/s and the run stopped at t =
-0.81 s (R = 20 l0); next to free-surface particles too, the paper's coarse 57:1 case
-(l0 = 4e-4 m) threw particles out of the tank at t = 0.0825 s.
+The factor is Lind et al.'s anti-pairing term (after Monaghan 2000; R = 0.2 theirs): a
+close neighbour repels more than its share of the gradient, so pairs and lanes, which the
+plain gradient barely sees, are pushed apart. Without it the wake of Hysing's bubble
+paired up and lined up at n = n0 (nearest neighbour 0.89 l0, 4th 1.22 l0) on 2.9% more
+area, and the column round the bubble rose with it, carrying the bubble (BENCHMARKS.md,
+"the column breathes"); with R = 0.2 the bubble's peak rise velocity came within 0.4%
+of the benchmark's (+12% without). It acts on the liquid (the densest fluid) away from
+the free surface: on the gas too, gas particles inside Hysing's bubble reached 6.4 m/s
+and the run stopped at t = 0.81 s (R = 20 l0); next to free-surface particles too, the
+paper's coarse 57:1 case (l0 = 4e-4 m) threw particles out of the tank at t = 0.0825
+s. It is off by default because it is not safe everywhere: with it the dam break (A =
+2) ran away at t = 0.30 s (40.8 m/s), where A = 2 alone runs to t = 1 s; and the coarse
+57:1 case with shifting stopped at t = 0.1785 s instead of running its 0.2 s.
 
 Free-surface particles (p = 0 rows) are not shifted: their neighbourhood is cut by the
 surface, and g would carry them out of the liquid. Nor are particles with the other
 fluid within re: shifted across the interface, gas and liquid mixed, and the coarse 57:1
 bubble (l0 = 4e-4 m) broke up at t = 0.048 s (at 0.134 s unshifted); with the interface
-left alone it ran its whole 0.2 s, and with the anti-pairing term to t = 0.1785 s (a
-Courant stop). The velocity is not interpolated to the shifted position (a shift is a
+left alone it runs its whole 0.2 s. The velocity is not interpolated to the shifted position (a shift is a
 small fraction of |u| dt). Off by default (A = 0: no kernel); A = 2 is Skillen et al.'s
 value.
 """
@@ -48,14 +52,13 @@ from ..runtime import REAL, serial_light_loops
 class Shifting:
     name = "shifting"
 
-    ANTI_PAIRING = 0.2   # R of Lind et al. (2012), with the power 4
-
     def __init__(self, particles, neighbors, lattice, numerics, walls=None, liquid=0):
         self.p, self.nb = particles, neighbors
         self.walls, self.has_walls = walls, walls is not None
         self.liquid = liquid                    # the fluid the anti-pairing term acts on
         self.re = lattice.re_n
         self.w_l0 = numerics.re_number_density - 1.0   # w(l0)
+        self.pairing = numerics.shifting_pairing        # R of the anti-pairing factor
         self.coefficient = numerics.shifting * particles.dim * lattice.spacing / lattice.n0
         self.shift = ti.Vector.field(particles.dim, REAL, particles.capacity)
 
@@ -68,7 +71,7 @@ class Shifting:
         # acc: g without and with the anti-pairing factor (dim each), then the counts of
         # the other fluid's neighbours and of the free-surface neighbours
         w = weight(r, self.re)
-        f = 1.0 + self.ANTI_PAIRING * (w / self.w_l0) ** 4
+        f = 1.0 + self.pairing * (w / self.w_l0) ** 4
         for a in ti.static(range(self.p.dim)):
             acc[a] += rij[a] * w / (r * r)
             acc[self.p.dim + a] += rij[a] * w * f / (r * r)
