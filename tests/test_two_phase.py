@@ -282,38 +282,37 @@ def _deep_column(spacing):
     return scene
 
 
+def _resting(scene):
+    """(pressure, kind, height, liquid mask, gas mask) of the scene's start (gas: fluid 1,
+    densities 1000 / 100)."""
+    from taichi_mps.pressure.two_fluid import resting_pressure
+
+    layout = scene.layout()
+    fluid = layout.fluid.astype(int)
+    p = resting_pressure(layout.position, layout.kind, fluid, 1, [1000.0, 100.0],
+                         scene.gravity, scene.spacing)
+    liquid = (layout.kind == Kind.FLUID) & (fluid == 0)
+    return p, layout.kind, layout.position[:, 1], liquid, fluid == 1
+
+
 def test_resting_pressure_is_the_columns():
     """The start pressure: rho_l g (H - y) in the liquid and the walls, the liquid's at
     the bubble's centroid plus the gas's own hydrostatic part in the gas; under a layer
     of gas, the layer's weight."""
-    from taichi_mps.pressure.two_fluid import resting_pressure
-
-    scene = _deep_column(0.05)
-    layout = scene.layout()
-    fluid = layout.fluid.astype(int)
-    p = resting_pressure(layout.position, layout.kind, fluid, 1, [1000.0, 100.0],
-                         scene.gravity, scene.spacing)
-    y = layout.position[:, 1]
-    liquid, gas = (layout.kind == Kind.FLUID) & (fluid == 0), fluid == 1
+    p, kind, y, liquid, gas = _resting(_deep_column(0.05))
     assert p[liquid] == pytest.approx(980.0 * (2.0 - y[liquid]))
     y_c = y[gas].mean()
     assert p[gas] == pytest.approx(980.0 * (2.0 - y_c) + 98.0 * (y_c - y[gas]))
-    floor = (layout.kind == Kind.WALL) & (y < 0.0)
+    floor = (kind == Kind.WALL) & (y < 0.0)
     assert p[floor] == pytest.approx(980.0 * (2.0 - y[floor]))
-    assert np.all(p[layout.kind == Kind.DUMMY] == 0.0)
+    assert np.all(p[kind == Kind.DUMMY] == 0.0)
     # a layer of gas over the liquid weighs as gas
-    liquid, gas = mps.Fluid("liquid", density=1000.0), mps.Fluid("gas", density=100.0)
     scene = mps.Scene(dim=2, spacing=0.05)
     scene.tank(lo=(0.0, 0.0), hi=(0.5, 1.0))
-    scene.block(liquid, lo=(0.0, 0.0), hi=(0.5, 0.6))
-    scene.block(gas, lo=(0.0, 0.6), hi=(0.5, 0.8))
+    scene.block(mps.Fluid("liquid", density=1000.0), lo=(0.0, 0.0), hi=(0.5, 0.6))
+    scene.block(mps.Fluid("gas", density=100.0), lo=(0.0, 0.6), hi=(0.5, 0.8))
     scene.gravity = (0.0, -9.8)
-    layout = scene.layout()
-    fluid = layout.fluid.astype(int)
-    p = resting_pressure(layout.position, layout.kind, fluid, 1, [1000.0, 100.0],
-                         scene.gravity, scene.spacing)
-    y = layout.position[:, 1]
-    liquid, gas = (layout.kind == Kind.FLUID) & (fluid == 0), fluid == 1
+    p, kind, y, liquid, gas = _resting(scene)
     assert p[gas] == pytest.approx(980.0 * (0.8 - y[gas]))
     assert p[liquid] == pytest.approx(980.0 * 0.2 + 9800.0 * (0.6 - y[liquid]))
 
