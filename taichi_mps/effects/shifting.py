@@ -58,7 +58,9 @@ class Shifting:
         self.liquid = liquid                    # the fluid the anti-pairing term acts on
         self.re = lattice.re_n
         self.w_l0 = numerics.re_number_density - 1.0   # w(l0)
-        self.pairing = numerics.shifting_pairing        # R of the anti-pairing factor
+        self.pairing = float(numerics.shifting_pairing)   # R of the anti-pairing factor
+        # g's components (twice with the factor: without and with it)
+        self.sums = particles.dim * (2 if self.pairing > 0.0 else 1)
         self.coefficient = numerics.shifting * particles.dim * lattice.spacing / lattice.n0
         self.shift = ti.Vector.field(particles.dim, REAL, particles.capacity)
 
@@ -68,13 +70,15 @@ class Shifting:
 
     @ti.func
     def _add(self, rij, r, acc: ti.template()):
-        # acc: g without and with the anti-pairing factor (dim each), then the counts of
-        # the other fluid's neighbours and of the free-surface neighbours
+        # acc: g without, then (only with the anti-pairing factor) with it, dim each;
+        # then the counts of the other fluid's neighbours and of free-surface neighbours
         w = weight(r, self.re)
-        f = 1.0 + self.pairing * (w / self.w_l0) ** 4
         for a in ti.static(range(self.p.dim)):
             acc[a] += rij[a] * w / (r * r)
-            acc[self.p.dim + a] += rij[a] * w * f / (r * r)
+        if ti.static(self.pairing > 0.0):
+            f = 1.0 + self.pairing * (w / self.w_l0) ** 4
+            for a in ti.static(range(self.p.dim)):
+                acc[self.p.dim + a] += rij[a] * w * f / (r * r)
 
     @ti.func
     def _pair(self, i, j, rij, r, acc: ti.template()):
@@ -82,9 +86,10 @@ class Shifting:
         if kind != Kind.INACTIVE:
             self._add(rij, r, acc)
             if kind == Kind.FLUID and self.p.fluid[j] != self.p.fluid[i]:
-                acc[2 * self.p.dim] += 1.0
-            if kind == Kind.FLUID and self.p.free_surface[j] == 1:
-                acc[2 * self.p.dim + 1] += 1.0
+                acc[self.sums] += 1.0
+            if ti.static(self.pairing > 0.0):
+                if kind == Kind.FLUID and self.p.free_surface[j] == 1:
+                    acc[self.sums + 1] += 1.0
 
     @ti.func
     def _virtual_pair(self, i, xv, riv, r, layer, acc: ti.template()):
@@ -97,14 +102,15 @@ class Shifting:
         for i in range(p.count[None]):
             self.shift[i] = ti.Vector.zero(REAL, p.dim)
             if p.kind[i] == Kind.FLUID and p.free_surface[i] == 0:
-                acc = ti.Vector.zero(REAL, 2 * d + 2)
+                acc = ti.Vector.zero(REAL, self.sums + 2)
                 self.nb.for_each(i, self.re, self._pair, acc)
                 if ti.static(self.has_walls):
                     self.walls.for_each(i, p.position[i], self.re, self._virtual_pair, acc)
-                if acc[2 * d] == 0.0:
+                if acc[self.sums] == 0.0:
                     g = ti.Vector([acc[a] for a in ti.static(range(d))])
-                    if p.fluid[i] == self.liquid and acc[2 * d + 1] == 0.0:
-                        g = ti.Vector([acc[d + a] for a in ti.static(range(d))])
+                    if ti.static(self.pairing > 0.0):
+                        if p.fluid[i] == self.liquid and acc[self.sums + 1] == 0.0:
+                            g = ti.Vector([acc[d + a] for a in ti.static(range(d))])
                     self.shift[i] = -self.coefficient * p.velocity[i].norm() * dt * g
         ti.loop_config(serialize=ti.static(serial_light_loops()))
         for i in range(p.count[None]):
