@@ -25,8 +25,9 @@ paired up and lined up at n = n0 (nearest neighbour 0.89 l0, 4th 1.22 l0) on 2.9
 area, and the column round the bubble rose with it, carrying the bubble (BENCHMARKS.md,
 "the column breathes"); with R = 0.2 the bubble's peak rise velocity came within 0.4%
 of the benchmark's (+12% without). It acts on the liquid (the densest fluid) away from
-the free surface: on the gas too, gas particles inside Hysing's bubble reached 6.4 m/s
-and the run stopped at t = 0.81 s (R = 20 l0); next to free-surface particles too, the
+the free surface: on the gas too, Hysing's run (R = 20 l0) stopped at t = 0.813 s on
+the Courant limit (6.42 m/s), its fastest particles at t = 0.8 gas in the bubble's
+lower half (0.47 m/s, twice the bubble's rise); next to free-surface particles too, the
 paper's coarse 57:1 case (l0 = 4e-4 m) threw particles out of the tank at t = 0.0825
 s. It is off by default because it is not safe everywhere: with it the dam break (A =
 2) ran away at t = 0.30 s (40.8 m/s), where A = 2 alone runs to t = 1 s; and the coarse
@@ -36,9 +37,9 @@ Free-surface particles (p = 0 rows) are not shifted: their neighbourhood is cut 
 surface, and g would carry them out of the liquid. Nor are particles with the other
 fluid within re: shifted across the interface, gas and liquid mixed, and the coarse 57:1
 bubble (l0 = 4e-4 m) broke up at t = 0.048 s (at 0.134 s unshifted); with the interface
-left alone it runs its whole 0.2 s. The velocity is not interpolated to the shifted position (a shift is a
-small fraction of |u| dt). Off by default (A = 0: no kernel); A = 2 is Skillen et al.'s
-value.
+left alone it runs its whole 0.2 s. The velocity is not interpolated to the shifted
+position (a shift is a small fraction of |u| dt). Off by default (A = 0: no kernel); A =
+2 is Skillen et al.'s value.
 """
 
 import taichi as ti
