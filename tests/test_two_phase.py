@@ -170,6 +170,22 @@ def test_gas_pieces_are_the_gas_within_re_n(gap, pieces):
     assert crossing == 0
 
 
+def gas_beside_liquid(l0, height, gas_width, width, liquid, pressure):
+    """A tank of gas (x < gas_width) beside liquid, stepped once (the coupling's
+    classification and Eq. (8)'s densities), then one pressure gradient of the pressure
+    field ``pressure(state)``: (sim, state, each particle's velocity correction)."""
+    scene = mps.Scene(dim=2, spacing=l0)
+    scene.tank((0.0, 0.0), (width, height + 4 * l0))
+    scene.block(GAS, (0.0, 0.0), (gas_width, height))
+    scene.block(liquid, (gas_width, 0.0), (width, height))
+    sim = mps.Simulation(scene, dt=1e-5, source_term="mixed")
+    sim.step()
+    s = sim.state()
+    sim.particles.pressure.from_numpy(np.resize(pressure(s), sim.particles.capacity))
+    sim.gradient.correct(sim.dt)
+    return sim, s, sim.gradient.correction.to_numpy()[: len(s["kind"])]
+
+
 def test_a_wall_never_draws_the_gas_into_itself():
     """To a gas particle a wall is a wall site at the particle's own pressure, as the
     liquid is (the paper: for the gas, the liquid is treated as the walls are). With the
@@ -179,21 +195,37 @@ def test_a_wall_never_draws_the_gas_into_itself():
     m/s (pressure/two_fluid.py). Gas at 10 Pa against walls at 5 Pa: no gas particle
     next to the wall is pushed into it."""
     l0 = 1.0e-4
-    scene = mps.Scene(dim=2, spacing=l0)
-    scene.tank((0.0, 0.0), (20 * l0, 16 * l0))
-    scene.block(GAS, (0.0, 0.0), (6 * l0, 12 * l0))
-    scene.block(LIQUID, (6 * l0, 0.0), (20 * l0, 12 * l0))
-    sim = mps.Simulation(scene, dt=1e-5, source_term="mixed")
-    sim.step()   # the coupling's classification and Eq. (8)'s densities
-    s = sim.state()
-    pressure = np.where(s["kind"] == Kind.WALL, 5.0, 10.0)
-    sim.particles.pressure.from_numpy(np.resize(pressure, sim.particles.capacity))
-    sim.gradient.correct(sim.dt)
+    sim, s, correction = gas_beside_liquid(
+        l0, 12 * l0, 6 * l0, 20 * l0, LIQUID,
+        lambda s: np.where(s["kind"] == Kind.WALL, 5.0, 10.0))
     gas = (s["kind"] == Kind.FLUID) & (s["fluid"] == sim.scene.fluids.index(GAS))
     by_wall = gas & (s["position"][:, 0] < l0) & (s["position"][:, 1] > 2 * l0) \
         & (s["position"][:, 1] < 10 * l0)
-    push = sim.gradient.correction.to_numpy()[: len(gas)][by_wall, 0]
+    push = correction[by_wall, 0]
     assert by_wall.sum() >= 6 and push.min() >= -1e-12, push
+
+
+def test_pressure_along_a_flat_interface_pushes_no_liquid_off_the_gas():
+    """The pair factor 2 rho_l / (rho_l + rho_g) weighs a liquid particle's pressure
+    difference to its gas neighbours, not the min form's repulsion p_i - p^_i, which is
+    the same for every neighbour. Weighted by it, the repulsion from the gas side was
+    twice the liquid side's, so the first liquid row was pushed off the gas (a force the
+    PPE does not see): in the coarse 1000:1 rise the gas grew by 11% by t = 0.05 s (5.6%
+    now; pressure/gradient.py). A flat interface, the pressure rising along it: the first
+    liquid row moves along the interface, not off it (before, off it at 0.92 times the
+    speed along it)."""
+    l0 = 1.0e-4
+    liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=1.0e-4)   # no sigma
+    sim, s, correction = gas_beside_liquid(
+        l0, 20 * l0, 8 * l0, 20 * l0, liquid,
+        lambda s: 10.0 + 1.0e5 * s["position"][:, 1])   # 1 Pa per l0 along the interface
+    x, y = s["position"][:, 0] / l0, s["position"][:, 1] / l0
+    first_row = (s["kind"] == Kind.FLUID) & (s["fluid"] == sim.scene.fluids.index(liquid)) \
+        & (x < 9) & (y > 6) & (y < 14)
+    assert first_row.sum() >= 6
+    along = np.abs(correction[first_row, 1]).mean()
+    off = np.abs(correction[first_row, 0]).max()
+    assert off < 0.05 * along, (off, along)
 
 
 def test_a_liquid_row_between_three_pieces_keeps_them_apart():
@@ -257,12 +289,15 @@ def test_two_resting_bubbles_each_hold_their_laplace_jump():
     assert vb.gas_pieces(sim.state(), l0) == 2
 
 
-def test_a_lone_gas_particle_moves_with_the_liquid():
-    """A gas particle alone in a still tank of the ellipsoidal case's liquid (as one shed
-    from a rising bubble is): it acts as liquid in the coupling (pressure/two_fluid.py), so
-    it takes the hydrostatic pressure around it and the liquid keeps its place. Before,
-    it was a gas row with no gas neighbour, left at p = 0 inside the liquid: the liquid
-    collapsed into it (n = 2.2 n0 after 2000 steps, 0.18 m/s in the tank, 3 l0 of sinking;
+@pytest.mark.parametrize("kept", [1, 2, 3])
+def test_lone_gas_moves_with_the_liquid(kept):
+    """One, two or three gas particles alone in a still tank of the ellipsoidal case's
+    liquid (as gas shed from a rising bubble is): they act as liquid in the coupling
+    (pressure/two_fluid.py), so they take the hydrostatic pressure around them and the
+    liquid keeps its place. Before, a single one was a gas row with no gas neighbour,
+    left at p = 0 inside the liquid: the liquid collapsed into it (n = 2.2 n0 after 2000
+    steps, 0.18 m/s in the tank, 3 l0 of sinking); three were a piece of gas whose own
+    compression set its pressure: 45 Pa in liquid at 2.2 Pa after 1000 steps (both
     measured with the old code on this scene)."""
     l0 = 1.5e-4
     liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=5.75e-6,
@@ -275,8 +310,11 @@ def test_a_lone_gas_particle_moves_with_the_liquid():
     sim = mps.Simulation(scene, dt=1e-5, source_term="mixed")
     s0 = sim.state()
     is_gas, fluid = vb.gas_state(s0)
-    lone = int(np.flatnonzero(is_gas)[0])
-    back = is_gas & (np.arange(len(is_gas)) != lone)   # the bubble's other particles
+    gas = np.flatnonzero(is_gas)
+    distance = np.linalg.norm(s0["position"][gas] - s0["position"][gas[0]], axis=1)
+    lone = gas[np.argsort(distance, kind="stable")[:kept]]   # the first and its nearest
+    back = is_gas.copy()
+    back[lone] = False   # the bubble's other particles become liquid
     for field, value in ((sim.particles.fluid, 0), (sim.particles.density, liquid.density),
                          (sim.particles.viscosity, liquid.kinematic_viscosity)):
         a = field.to_numpy()
@@ -288,13 +326,14 @@ def test_a_lone_gas_particle_moves_with_the_liquid():
         fastest = max(fastest, sim.step()["max_speed"])
     s = sim.state()
     x = s["position"]
-    around = fluid & (np.linalg.norm(x - x[lone], axis=1) < 3 * l0)
+    centre = x[lone].mean(axis=0)
+    around = fluid & (np.linalg.norm(x - centre, axis=1) < 3 * l0)
     around[lone] = False
-    assert vb.gas_state(s)[0].sum() == 1
-    assert s["pressure"][lone] == pytest.approx(s["pressure"][around].mean(), rel=0.02)
+    assert vb.gas_state(s)[0].sum() == kept
+    assert s["pressure"][lone].mean() == pytest.approx(s["pressure"][around].mean(), rel=0.02)
     assert s["pressure"][lone] == pytest.approx(liquid.density * 9.81 * depth, rel=0.1)
-    assert s["number_density"][lone] == pytest.approx(sim.lattice.n0, rel=0.01)
-    assert np.linalg.norm(x[lone] - s0["position"][lone]) < 0.1 * l0
+    assert s["number_density"][lone] == pytest.approx(np.full(kept, sim.lattice.n0), rel=0.01)
+    assert np.linalg.norm(centre - s0["position"][lone].mean(axis=0)) < 0.1 * l0
     assert fastest < 0.05
 
 
@@ -508,8 +547,8 @@ def test_hysing_bubble_rises_in_one_piece_and_writes_its_outputs(hysing_coarse):
         assert (out / name).stat().st_size > 0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 4: the peak rise velocity is 18% above the "
-                   "benchmark's at R = 10 l0 (0.4% below at R = 20 l0, but at t = 0.44, "
+@pytest.mark.xfail(strict=True, reason="issue 4: the peak rise velocity is 5.3% above the "
+                   "benchmark's at R = 10 l0 (0.3% above at R = 20 l0, but at t = 0.58, "
                    "not 0.92): the column round the bubble gains volume (the next test)")
 def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
     r, _ = hysing_coarse
@@ -518,7 +557,7 @@ def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
 
 @pytest.mark.xfail(strict=True, reason="issue 4: the MPS liquid gains volume as its "
                    "arrangement disorders, and the column round the bubble rises with it: "
-                   "22% of the bubble's peak rise velocity at R = 10 l0 (BENCHMARKS.md)")
+                   "18% of the bubble's peak rise velocity at R = 10 l0 (BENCHMARKS.md)")
 def test_hysing_column_has_no_net_flux_at_the_bubble(hysing_coarse):
     """Over its closed floor an incompressible column has no net flux at any height:
     at the bubble's centroid, what there is stays below 5% of the peak rise velocity."""

@@ -10,8 +10,17 @@ force repulsive and suppresses the tensile clustering of the p_j - p_i form
 (dummies carry no pressure). With two fluids (pressure/two_fluid.py) they take the
 weight of Eq. (8), and each pair's pressure as :meth:`PressureGradient._pressure_seen`
 says (the liquid as a wall for the gas, the gas across the Laplace jump for the
-liquid). The light loop that moves the particles also collects the run's health
-numbers, so they cost no extra launch.
+liquid). A liquid particle's gas neighbour also carries the pair factor f_ij = 2 rho_l /
+(rho_l + rho_g); its term is f_ij (p_j - p_i) + (p_i - p^_i): the factor weighs the
+pressure difference, and the min form's repulsion p_i - p^_i, a stabiliser the PPE does
+not see, is the same for every neighbour. With (p_j - p^_i) f_ij the gas side repelled
+twice as hard and pushed the first liquid row off the gas: in the coarse 1000:1 rise
+(l0 = 4e-4 m) that row's number density over the liquid rose by 12% in 0.03 s (0.2%
+with the split) and the gas grew by 11% in 0.05 s (5.6%); in Hysing's case 1 the peak
+rise velocity was 18% high at R = 10 l0 (5.3%; BENCHMARKS.md).
+
+The light loop that moves the particles also collects the run's health numbers, so they
+cost no extra launch.
 """
 
 import taichi as ti
@@ -76,7 +85,13 @@ class PressureGradient:
     def _gradient_pair(self, i, j, rij, r, acc: ti.template()):
         if carries_pressure(self.p.kind[j]):
             pj, factor = self._pressure_seen(i, j)
-            acc += (pj - self.p_hat[i]) * factor * self._weight(i, r) / (r * r) * rij
+            difference = pj - self.p_hat[i]
+            if ti.static(self.two_fluid):
+                # the pair's factor weighs p_j - p_i; the repulsion p_i - p^_i is the
+                # same for every neighbour (why: the module's docstring)
+                pi = self.p.pressure[i]
+                difference = factor * (pj - pi) + (pi - self.p_hat[i])
+            acc += difference * self._weight(i, r) / (r * r) * rij
 
     @ti.func
     def _virtual_gradient(self, i, xv, riv, r, layer, acc: ti.template()):

@@ -34,7 +34,11 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   liquid interface particles taking the gas's pressure as free-surface particles,
   left them constrained only by the weak gas solve: they were driven into the gas.)
   This is the "excess momentum on the gas" the paper's Sec. 2.2 removes: the gas never
-  sees the liquid's pressure, the liquid sees the gas's.
+  sees the liquid's pressure, the liquid sees the gas's. In the gradient the factor
+  weighs the pressure difference p_j - p_i only, not the min form's repulsion p_i - p^_i
+  (below), which acts on every neighbour alike (pressure/gradient.py): weighted by it,
+  the gas side's repulsion was twice the liquid side's and pushed the first liquid row
+  off the gas, a force neither solve sees.
 - *Eq. (8)*: in the pressure gradient, w(r) = (1 - r/re)^m_i, m_i = min(n~_i / n_bar, 1),
   n~_i the number density of i over its own fluid and the walls, n_bar the value of n~
   for a particle in the first row of a flat interface on the initial lattice (computed,
@@ -93,12 +97,17 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   slots the same run (deterministic) goes its whole 0.2 s, and so do the shifted runs
   that had stopped at 0.1356 and 0.1013 s (BENCHMARKS.md).
 - *Lone gas*: a gas particle with less gas within re_n than one neighbour at l0 gives
-  (sum w < w(l0), at the last assembly: alone, or at the end of a one-particle chain) is
-  no bubble the resolution can carry. Its gas row has no gas to hold its pressure
-  against, the liquid being a wall to it: left alone it was a p = 0 hole inside the
-  liquid, which collapsed into it (a still tank: n = 2.2 n0, tests/test_two_phase.py), or,
-  with one gas neighbour, its own compression set its pressure (the 81:1 rise stopped
-  on such a particle at 4820 Pa against -18 Pa round it, 36 m/s). A real bubble that
+  (sum w < w(l0), at the last assembly: alone, or at the end of a one-particle chain),
+  or in a cluster of fewer than 2^dim gas particles (gas within re_n of each other, lone
+  or not; 2^dim is the fewest lattice sites the smallest bubble a scene builds, R = 1.5
+  l0, holds), is no bubble the resolution can carry. Its gas row has little or no gas
+  to hold its pressure against, the liquid being a wall to it: left alone it was a p = 0
+  hole inside the liquid, which collapsed into it (a still tank: n = 2.2 n0,
+  tests/test_two_phase.py), or its own compression set its pressure (the 81:1 rise
+  stopped on a particle with one gas neighbour at 4820 Pa against -18 Pa round it, 36
+  m/s; three gas particles in a still tank sat at 45 Pa in liquid at 2.2 Pa), or its
+  level rang (a piece of two in the stress case bubble_near_wall: 17, -5, 32, -54, 115,
+  -327, 589, -1449, 3125 Pa over 9 steps, the liquid thrown to 5.6 m/s). A real bubble that
   small (r ~ l0 / 2 = 0.125 mm in the ellipsoidal case's liquid) is carried by the
   liquid: its Stokes slip, 2/9 (rho_l - rho_g) g r^2 / mu_l, is 6 mm/s against the 0.17
   m/s of the rising bubble. So it *acts as liquid* in the coupling (``phase``): it is a
@@ -220,6 +229,7 @@ class TwoFluidCoupling:
         dim = particles.dim
         self.n_bar = flat_surface_density(dim, numerics.re_number_density)
         self.lone_below = numerics.re_number_density - 1.0   # w(l0): one neighbour at l0
+        self.fewest_gas = 2 ** dim   # a cluster of fewer gas particles acts as liquid
         self.normaliser = gradient_normaliser_table(dim, numerics.re_gradient)
         self.re_grad = lattice.re_grad
         self.re_lap = lattice.re_lap
@@ -232,6 +242,7 @@ class TwoFluidCoupling:
         self.phase.copy_from(particles.fluid)           # each its own, until the first look
         self.gas_around = ti.field(REAL, cap)           # sum w over gas particles, re_n
         self.gas_around.fill(1e300)                      # none is lone before a first look
+        self.cluster_size = ti.field(ti.i32, cap)       # gas particles in i's cluster (roots)
         self.solve_of = ti.field(ti.i8, cap)            # GAS_SOLVE / LIQUID_SOLVE
         self.touches_gas = ti.field(ti.i8, cap)         # gas within re_laplacian
         self.candidate = ti.field(ti.i8, cap)           # an unknown of its solve
@@ -262,15 +273,37 @@ class TwoFluidCoupling:
     # -- classification (called from the PPE assembly) ------------------------------
     @ti.func
     def update_phase(self):
-        """The fluid each particle acts as in this step's coupling: its own, except a lone
-        gas particle (less gas within re_n at the last assembly than one neighbour at l0
-        gives), which acts as liquid (see the docstring)."""
-        for i in range(self.p.count[None]):
+        """The fluid each particle acts as in this step's coupling: its own, except lone
+        gas, which acts as liquid (see the docstring): a gas particle with less gas within
+        re_n at the last assembly than one neighbour at l0 gives, or in a cluster of fewer
+        than 2^dim gas particles (gas particles within re_n of each other, lone or not)."""
+        n = self.p.count[None]
+        ti.loop_config(serialize=True)
+        for i in range(n):
+            self.parent[i] = i
+            self.cluster_size[i] = 0
+        ti.loop_config(serialize=True)
+        for i in range(n):
+            if self.is_gas_particle(i):
+                unused = 0
+                self.nb.for_each(i, self.re_n, self._cluster, unused)
+        ti.loop_config(serialize=True)
+        for i in range(n):
+            if self.is_gas_particle(i):
+                self.cluster_size[self._root(i)] += 1
+        ti.loop_config(serialize=True)
+        for i in range(n):
             phase = self.p.fluid[i]
-            if self.p.kind[i] == Kind.FLUID and phase == self.gas \
-                    and self.gas_around[i] < self.lone_below:
-                phase = ti.cast(self.liquid, ti.i8)
+            if self.is_gas_particle(i):
+                if self.gas_around[i] < self.lone_below \
+                        or self.cluster_size[self._root(i)] < self.fewest_gas:
+                    phase = ti.cast(self.liquid, ti.i8)
             self.phase[i] = phase
+
+    @ti.func
+    def _cluster(self, i, j, rij, r, unused: ti.template()):
+        if self.is_gas_particle(j):
+            self._union(i, j)
 
     @ti.func
     def is_gas_particle(self, j):
