@@ -107,8 +107,8 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   stopped on a particle with one gas neighbour at 4820 Pa against -18 Pa round it, 36
   m/s; three gas particles in a still tank sat at 45 Pa in liquid at 2.2 Pa), or its
   level rang (a piece of two in the stress case bubble_near_wall: 17, -5, 32, -54, 115,
-  -327, 589, -1449, 3125 Pa over 9 steps, the liquid thrown to 5.6 m/s). A real bubble that
-  small (r ~ l0 / 2 = 0.125 mm in the ellipsoidal case's liquid) is carried by the
+  -327, 589, -1449, 3125 Pa over 9 steps, the liquid thrown to 5.6 m/s). A real bubble
+  that small (r ~ l0 / 2 = 0.125 mm in the ellipsoidal case's liquid) is carried by the
   liquid: its Stokes slip, 2/9 (rho_l - rho_g) g r^2 / mu_l, is 6 mm/s against the 0.17
   m/s of the rising bubble. So it *acts as liquid* in the coupling (``phase``): it is a
   liquid row of the liquid solve, with the liquid's density there and in its pressure
@@ -254,7 +254,7 @@ class TwoFluidCoupling:
         self.row_piece = ti.Vector.field(LEVEL_SLOTS, ti.i32, cap)
         self.level_w = ti.Vector.field(LEVEL_SLOTS, REAL, cap)
         self.level_compress = ti.field(REAL, ())        # a gas row's compressibility term
-        self.parent = ti.field(ti.i32, cap)             # union-find over the gas solve's rows
+        self.parent = ti.field(ti.i32, cap)             # union-find: gas clusters, then pieces
         self.piece = ti.field(ti.i32, cap)              # gas-solve rows: their piece
         self.pieces = ti.field(ti.i32, ())
         # per piece: its level row (sum of w p^ over the liquid rows' gas columns, the
