@@ -547,7 +547,9 @@ def test_hysing_bubble_rises_in_one_piece_and_writes_its_outputs(hysing_coarse):
         assert (out / name).stat().st_size > 0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 4: the peak rise velocity is 5.3% above the "
+# Not strict: at 5.3% the error is 0.3% of the peak from the bound, and a machine that
+# sums in another order may land on either side of it.
+@pytest.mark.xfail(strict=False, reason="issue 4: the peak rise velocity is 5.3% above the "
                    "benchmark's at R = 10 l0 (0.3% above at R = 20 l0, but at t = 0.58, "
                    "not 0.92): the column round the bubble gains volume (the next test)")
 def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
