@@ -296,9 +296,9 @@ def test_lone_gas_moves_with_the_liquid(kept):
     (pressure/two_fluid.py), so they take the hydrostatic pressure around them and the
     liquid keeps its place. Before, a single one was a gas row with no gas neighbour,
     left at p = 0 inside the liquid: the liquid collapsed into it (n = 2.2 n0 after 2000
-    steps, 0.18 m/s in the tank, 3 l0 of sinking); three were a piece of gas whose own
-    compression set its pressure: 45 Pa in liquid at 2.2 Pa after 1000 steps (both
-    measured with the old code on this scene)."""
+    steps, 0.18 m/s in the tank, 3 l0 of sinking; measured with the code of the time on
+    this scene). Without the cluster rule two rose 0.18 l0 as a piece of gas and three
+    sat at 45 Pa in liquid at 2.2 Pa: their own compression set their pressure."""
     l0 = 1.5e-4
     liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=5.75e-6,
                        surface_tension=10.66e-3)
