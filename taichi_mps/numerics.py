@@ -50,6 +50,8 @@ class Numerics:
     max_iterations: int = 3000       # PPE iteration cap; reaching it unconverged stops the run
     jacobi_relaxation: float = 0.8   # weighted-Jacobi omega
     gradient: str = "min"            # "min": p_j - min(p) (Koshizuka); "difference": p_j - p_i
+    gradient_correction: bool = False  # corrective matrix on Eq. (6)'s p_j - p_i part, one
+    #                                    fluid only (pressure/gradient.py)
     clip_negative_pressure: bool = True  # Koshizuka & Oka: p < 0 set to 0 after the solve
     collision_distance: float = 0.5  # l0; 0 switches the collision model off
     restitution: float = 0.2         # collision model's coefficient of restitution
@@ -100,7 +102,7 @@ class Numerics:
         for name, allowed in self.CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"numerics {name} must be one of {allowed}, got {getattr(self, name)!r}")
-        for name in ("clip_negative_pressure", "free_surface"):
+        for name in ("clip_negative_pressure", "free_surface", "gradient_correction"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"numerics {name} must be True or False")
         return self

@@ -64,6 +64,9 @@ class Simulation:
         if len(fluids) == 2 and self.numerics.solver != "cg":
             raise ValueError(f"solver must be 'cg' in a two-fluid scene (the gas's pressure "
                              f"level is an extra unknown of the CG solve), got {self.numerics.solver!r}")
+        if len(fluids) == 2 and self.numerics.gradient_correction:
+            raise ValueError("gradient_correction must be False in a two-fluid scene (the "
+                             "corrective matrix is built for one fluid's pressure gradient)")
         self.arch = runtime.init(arch, threads=threads, deterministic=deterministic)
 
         self.scene, self.dim, self.dt = scene, scene.dim, float(dt)

@@ -43,13 +43,14 @@ def test_lattice_constants_reach_the_simulation_numerics():
     assert lat.re_lap == pytest.approx(4.0 * L0)
 
 
-def make_sim(gradient):
+def make_sim(gradient, corrected=False):
     """A 14 x 14 viscous block filling the lower-left of a tank, no gravity."""
     fluid = mps.Fluid("syrup", density=RHO, kinematic_viscosity=NU)
     scene = mps.Scene(dim=2, spacing=L0)
     scene.tank((0.0, 0.0), (0.2, 0.2))
     scene.block(fluid, (0.0, 0.0), (0.14, 0.14))
-    sim = mps.Simulation(scene, dt=DT, gradient=gradient, collision_distance=0.0)
+    sim = mps.Simulation(scene, dt=DT, gradient=gradient, gradient_correction=corrected,
+                         collision_distance=0.0)
     sim.initial = sim.state()
     return sim
 
@@ -58,10 +59,10 @@ def make_sim(gradient):
 def sims():
     cache = {}
 
-    def get(gradient):
-        if gradient not in cache:
-            cache[gradient] = make_sim(gradient)
-        return cache[gradient]
+    def get(gradient, corrected=False):
+        if (gradient, corrected) not in cache:
+            cache[gradient, corrected] = make_sim(gradient, corrected)
+        return cache[gradient, corrected]
 
     return get
 
@@ -140,3 +141,51 @@ def test_pressure_gradient_is_exact_for_a_linear_field(sims, gradient):
                        rtol=0, atol=1e-18)
     assert np.allclose(sim.particles.position.to_numpy()[fluid],
                        pos[fluid] + DT * correction[fluid], rtol=0, atol=1e-15)
+
+
+def test_corrected_gradient_is_exact_for_a_linear_field_off_the_lattice(sims):
+    """The corrective matrix makes the p_j - p_i part exact for a linear field on a
+    disordered arrangement and next to the walls and the free surface, where the plain
+    sum, normalised by the lattice's n0, is not; where the matrix is near singular (det
+    below a quarter of the lattice's: a particle sticking out of the free face) the
+    plain sum is kept."""
+    from scipy.spatial import cKDTree
+
+    plain, corrected = sims("difference"), sims("difference", corrected=True)
+    pos, kind = plain.initial["position"].copy(), plain.initial["kind"]
+    fluid = kind == Kind.FLUID
+    rng = np.random.default_rng(7)
+    pos[fluid] += rng.uniform(-0.2, 0.2, (fluid.sum(), 2)) * L0
+    a, b = 1.2e3, -2.5e3
+    want = -DT / RHO * np.array([a, b])
+    got = {}
+    for sim in (plain, corrected):
+        sim.particles.position.from_numpy(pos)
+        sim.particles.velocity.from_numpy(np.zeros_like(pos))
+        sim.particles.pressure.from_numpy(a * pos[:, 0] + b * pos[:, 1] + 300.0)
+        sim.neighbors.build()
+        sim.gradient.correct(DT)
+        got[sim] = sim.gradient.correction.to_numpy()
+    # det M_i / det M of the lattice, M_i = sum_j w e e^T over the pressure carriers
+    re = corrected.lattice.re_grad
+    carriers = np.flatnonzero(kind != Kind.DUMMY)
+    tree = cKDTree(pos[carriers])
+    ratio = np.zeros(len(pos))
+    for i in np.flatnonzero(fluid):
+        m = np.zeros((2, 2))
+        for j in carriers[tree.query_ball_point(pos[i], re)]:
+            r = np.linalg.norm(pos[j] - pos[i])
+            if 0 < r < re:
+                e = (pos[j] - pos[i]) / r
+                m += (re / r - 1.0) * np.outer(e, e)
+        ratio[i] = np.linalg.det(m) / (corrected.lattice.n0_grad / 2) ** 2
+    well = fluid & (ratio > 0.3)
+    poor = fluid & (ratio < 0.2)
+    assert well.sum() > 0.9 * fluid.sum() and poor.sum() >= 1
+
+    def error(sim, which):
+        return np.abs(got[sim][which] - want).max() / np.abs(want).max()
+
+    assert error(corrected, well) < 1e-9
+    assert error(plain, well) > 0.05   # the walls' dummies, the free faces, the disorder
+    assert np.allclose(got[corrected][poor], got[plain][poor], rtol=1e-12, atol=0)

@@ -170,6 +170,7 @@ def test_simulation_unknown_numerics(no_kernels):
         ("courant_limit", math.nan),
         ("relaxation", "0.2"),
         ("clip_negative_pressure", 1),
+        ("gradient_correction", "yes"),
         ("collision_distance", 1.0),
         ("restitution", -0.1),
     ],

@@ -73,6 +73,11 @@ def test_two_fluids_need_the_cg_solver():
         mps.Simulation(bubble_scene(), dt=1e-5, solver="jacobi")
 
 
+def test_two_fluids_refuse_the_gradient_correction():
+    with pytest.raises(ValueError, match="gradient_correction must be False in a two-fluid scene"):
+        mps.Simulation(bubble_scene(), dt=1e-5, gradient_correction=True)
+
+
 def test_flat_surface_density_is_the_half_lattice():
     offsets = lattice_offsets(2, 2.1)
     r = np.linalg.norm(offsets, axis=1)

@@ -19,6 +19,24 @@ twice as hard and pushed the first liquid row off the gas: in the coarse 1000:1 
 with the split) and the gas grew by 11% in 0.05 s (5.6%); in Hysing's case 1 the peak
 rise velocity was 18% high at R = 10 l0 (5.3%; BENCHMARKS.md).
 
+With ``numerics.gradient_correction`` (one fluid; off by default) the pressure-difference
+part is made exact for a linear field on any arrangement by the corrective matrix
+(Randles & Libersky 1996; for MPS, Khayyer & Gotoh 2011):
+
+    grad(p)_i = M_i^-1 sum_j (p_j - p_i) w_ij r_ij / |r_ij|^2
+                + d/n0 (p_i - p^_i) sum_j w_ij r_ij / |r_ij|^2,
+    M_i = sum_j w_ij r_ij r_ij^T / |r_ij|^2,
+
+the sums over the same neighbours as Eq. (6) (the virtual wall sites add to M and to the
+repulsion, their pressure being p_i). On the ideal lattice M_i = (n0/d) I and this is
+Eq. (6) again. Why: the plain sum, normalised by n0, is exact only where the neighbours
+sit on the lattice all round; next to a free surface, a wall's dummies and in a
+disordered arrangement it is not, and that error drives the spurious currents of a
+still column (half of them in a closed tank, BENCHMARKS.md). Where det M_i is below
+``well_conditioned`` of the lattice's (a filament, a splash: the inverse would amplify
+the noise; the first row of a flat surface has 0.39, a fluid corner 0.14) the plain sum
+is kept.
+
 The light loop that moves the particles also collects the run's health numbers, so they
 cost no extra launch.
 """
@@ -33,6 +51,7 @@ from ..runtime import REAL, serial_light_loops
 @ti.data_oriented
 class PressureGradient:
     name = "pressure_gradient"
+    well_conditioned = 0.25   # det M_i / det M of the lattice below which the plain sum is used
 
     def __init__(self, particles, neighbors, lattice, numerics, bounds, walls=None,
                  coupling=None):
@@ -42,6 +61,7 @@ class PressureGradient:
         self.re = lattice.re_grad
         self.coefficient = particles.dim / lattice.n0_grad
         self.use_min = numerics.gradient == "min"
+        self.corrected = numerics.gradient_correction
         self.correction = ti.Vector.field(particles.dim, REAL, particles.capacity)
         self.p_hat = ti.field(REAL, particles.capacity)
         self.lo = ti.Vector([float(v) for v in bounds[0]], dt=REAL)
@@ -94,6 +114,43 @@ class PressureGradient:
             acc += difference * self._weight(i, r) / (r * r) * rij
 
     @ti.func
+    def _corrected_terms(self, acc: ti.template(), difference, rij, w_r2):
+        # acc = [sum (p_j - p_i) w r / r^2 (dim), sum w r / r^2 (dim), M (dim x dim)]
+        d = ti.static(self.p.dim)
+        for a in ti.static(range(d)):
+            acc[a] += difference * w_r2 * rij[a]
+            acc[d + a] += w_r2 * rij[a]
+            for b in ti.static(range(d)):
+                acc[2 * d + a * d + b] += w_r2 * rij[a] * rij[b]
+
+    @ti.func
+    def _corrected_pair(self, i, j, rij, r, acc: ti.template()):
+        if carries_pressure(self.p.kind[j]):
+            self._corrected_terms(acc, self.p.pressure[j] - self.p.pressure[i], rij,
+                                  self._weight(i, r) / (r * r))
+
+    @ti.func
+    def _corrected_virtual(self, i, xv, riv, r, layer, acc: ti.template()):
+        self._corrected_terms(acc, 0.0, riv, self._weight(i, r) / (r * r))   # p_v = p_i
+
+    @ti.func
+    def _corrected_gradient(self, i):
+        """grad(p)_i with the corrective matrix on the difference part (module docstring)."""
+        d = ti.static(self.p.dim)
+        acc = ti.Vector.zero(REAL, d * (d + 2))
+        self.nb.for_each(i, self.re, self._corrected_pair, acc)
+        if ti.static(self.has_walls):
+            self.walls.for_each(i, self.p.position[i], self.re, self._corrected_virtual, acc)
+        difference = ti.Vector([acc[a] for a in ti.static(range(d))])
+        repulsion = ti.Vector([acc[d + a] for a in ti.static(range(d))])
+        m = ti.Matrix([[acc[2 * d + a * d + b] for b in ti.static(range(d))]
+                       for a in ti.static(range(d))])
+        grad = self.coefficient * difference
+        if m.determinant() > self.well_conditioned * self.coefficient ** (-d):
+            grad = m.inverse() @ difference
+        return grad + self.coefficient * (self.p.pressure[i] - self.p_hat[i]) * repulsion
+
+    @ti.func
     def _virtual_gradient(self, i, xv, riv, r, layer, acc: ti.template()):
         # A virtual wall site carries p_i (effects/walls.py): with p^_i it repels i.
         acc += (self.p.pressure[i] - self.p_hat[i]) * self._weight(i, r) / (r * r) * riv
@@ -111,11 +168,14 @@ class PressureGradient:
                 if ti.static(self.two_fluid):
                     coefficient = p.dim / self.coupling.gradient_normaliser(self.coupling.exponent(i))
                     rho = self.coupling.phase_density(i)
-                grad = ti.Vector.zero(REAL, p.dim)
-                self.nb.for_each(i, self.re, self._gradient_pair, grad)
-                if ti.static(self.has_walls):
-                    self.walls.for_each(i, p.position[i], self.re, self._virtual_gradient, grad)
-                self.correction[i] = -dt / rho * coefficient * grad
+                if ti.static(self.corrected):
+                    self.correction[i] = -dt / rho * self._corrected_gradient(i)
+                else:
+                    grad = ti.Vector.zero(REAL, p.dim)
+                    self.nb.for_each(i, self.re, self._gradient_pair, grad)
+                    if ti.static(self.has_walls):
+                        self.walls.for_each(i, p.position[i], self.re, self._virtual_gradient, grad)
+                    self.correction[i] = -dt / rho * coefficient * grad
         for k in ti.static(range(5)):
             self.health[k] = 0.0
         ti.loop_config(serialize=ti.static(serial_light_loops()))
