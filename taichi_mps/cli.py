@@ -332,7 +332,7 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("case", choices=["hydrostatic", "poiseuille", "dam_break", "laplace",
                                         "bubble_rise", "scaling"])
     study.add_argument("--knobs", nargs="+", metavar="KNOB",
-                       help="only these knobs (resolution solver tolerance source_term wall_layers "
+                       help="only these knobs (resolution solver tolerance source_term gradient wall_layers "
                             "time_step curvature_smoothing; default all)")
     study.add_argument("--out", default="docs", help="output folder (default docs/)")
     study.add_argument("--resolutions", type=int, nargs="+", help="scaling: dam-break a/l0 values")

@@ -50,8 +50,9 @@ class Numerics:
     max_iterations: int = 3000       # PPE iteration cap; reaching it unconverged stops the run
     jacobi_relaxation: float = 0.8   # weighted-Jacobi omega
     gradient: str = "min"            # "min": p_j - min(p) (Koshizuka); "difference": p_j - p_i
-    gradient_correction: bool = False  # corrective matrix on Eq. (6)'s p_j - p_i part, one
-    #                                    fluid only (pressure/gradient.py)
+    gradient_correction: bool = False  # corrective matrix on Eq. (6)'s p_j - p_i part and
+    #                                    the free surface half a spacing out; one fluid only
+    #                                    (pressure/gradient.py, pressure/poisson.py)
     clip_negative_pressure: bool = True  # Koshizuka & Oka: p < 0 set to 0 after the solve
     collision_distance: float = 0.5  # l0; 0 switches the collision model off
     restitution: float = 0.2         # collision model's coefficient of restitution

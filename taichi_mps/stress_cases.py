@@ -99,12 +99,12 @@ def dam_break(long: bool) -> Setup:
 
 
 # -- hydrostatic tank, thousands of steps -----------------------------------------------------
-def hydrostatic(long: bool) -> Setup:
+def hydrostatic(long: bool, **numerics) -> Setup:
     """The still column of scenes/hydrostatic.py. Spurious kinetic energy: bounded by
     the KE of the whole column moving at 0.05 sqrt(g H) (the still-water threshold of
     tests/test_hydrostatic.py), and its linear trend over the second half reported."""
     height, spacing, steps = (0.3, 0.01, 10000) if long else (0.3, 0.02, 2000)
-    sim = _scene_sim("hydrostatic.py", spacing=spacing, height=height)
+    sim = _scene_sim("hydrostatic.py", spacing=spacing, height=height, **numerics)
     mass = _fluid_mass(sim)
     still = 0.5 * mass * 0.05**2 * G * height
 
@@ -128,6 +128,12 @@ def hydrostatic(long: bool) -> Setup:
 
     return Setup(sim, steps, sample_every=20, ke_limit=still, sampler=sampler, judge=judge,
                  notes=f"l0 = {spacing} m, dt = {sim.dt:g} s")
+
+
+def hydrostatic_plain(long: bool) -> Setup:
+    """The still column with the plain pressure gradient (the scene's runs with the
+    corrective matrix)."""
+    return hydrostatic(long, gradient_correction=False)
 
 
 # -- the pipe at higher Reynolds number ---------------------------------------------------------
@@ -356,6 +362,7 @@ def full_tank_arrangement(long: bool) -> Setup:
 CASES = {
     "dam_break": dam_break,
     "hydrostatic": hydrostatic,
+    "hydrostatic_plain": hydrostatic_plain,
     "pipe_high_re": pipe_high_re,
     "dt_near_courant": dt_near_courant,
     "dt_beyond_courant": dt_beyond_courant,

@@ -38,8 +38,8 @@ G = 9.81
 PRECISION_NOTE = ("Precision is not swept: every particle field and the PPE are f64 by design "
                   "(runtime.REAL); f32 stalls CG near a relative residual of 1e-5 (DESIGN.md), "
                   "above most tolerances swept here, and there is no f32 switch.")
-KNOB_ORDER = ("baseline", "resolution", "solver", "tolerance", "source_term", "wall_layers",
-              "time_step", "curvature_smoothing", "reference")
+KNOB_ORDER = ("baseline", "resolution", "solver", "tolerance", "source_term", "gradient",
+              "wall_layers", "time_step", "curvature_smoothing", "reference")
 
 
 def pareto_front(costs, errors) -> list[int]:
@@ -102,6 +102,11 @@ def _tolerance_variants() -> list:
     return [Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6, 1e-8, 1e-10)]
 
 
+#: the corrective matrix on the pressure gradient, with its free surface; one fluid only
+CORRECTED_GRADIENT = Variant("gradient", "corrected", {"gradient_correction": True})
+PLAIN_GRADIENT = Variant("gradient", "plain", {"gradient_correction": False})
+
+
 def _two_fluid_variants(limit: float) -> list:
     """The knobs the two two-fluid cases share: Eq. (4), the single-layer wall and dt at
     0.9 and 0.25 of the case's limit."""
@@ -127,6 +132,7 @@ def _hydrostatic_case() -> Case:
         *_solver_variants(),
         *_tolerance_variants(),
         Variant("source_term", "standard", {"source_term": "standard"}),
+        PLAIN_GRADIENT,
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (1.0, 0.6, 0.15)),
     ]
@@ -172,6 +178,7 @@ def _dam_break_case() -> Case:
         *_solver_variants(),
         *_tolerance_variants(),
         Variant("source_term", "mixed", {"source_term": "mixed"}),
+        CORRECTED_GRADIENT,
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {c / 0.4:g} x limit", {"courant": c}) for c in (0.4, 0.1)),
     ]
@@ -210,6 +217,7 @@ def _poiseuille_case() -> Case:
         *_tolerance_variants(),
         Variant("source_term", "mixed", {"source_term": "mixed"}),
         Variant("source_term", "standard", {"source_term": "standard"}),
+        CORRECTED_GRADIENT,
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (0.25, 0.1, 0.01)),
     ]
@@ -477,7 +485,7 @@ def _plot(path: Path, case: Case, rows: list, front: list, picks: dict) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     knobs = [k for k in KNOB_ORDER if any(r["knob"] == k for r in rows)]
-    markers = dict(zip(KNOB_ORDER, "o^sDvP*hX", strict=True))   # the same in every case
+    markers = dict(zip(KNOB_ORDER, "o^sD<vP*hX", strict=True))   # the same in every case
     for knob in knobs:
         pts = [r for r in rows if r["knob"] == knob and r["status"] == "ok"
                and r["error"] > 0 and math.isfinite(r["error"])]

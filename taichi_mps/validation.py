@@ -77,8 +77,9 @@ def _simulation(scene_file: str, settings: dict):
 def hydrostatic(spacing=0.01, height=0.3, width=0.2, until=1.0, settle=0.5, samples=50,
                 out=None, **numerics) -> dict:
     """Still water column: time-mean probe pressure along the centre line against
-    rho g (H - y) over t in [settle, until]; the free surface is taken at the block top H
-    (half a spacing above the top particle row, where p = 0 is imposed on it)."""
+    rho g (H - y) over t in [settle, until]; the free surface is taken at the block top H,
+    half a spacing above the top particle row (where the scene's corrected gradient puts
+    its p = 0; the plain one imposes p = 0 on the top row itself)."""
     module, sim = _simulation("hydrostatic.py", {"spacing": spacing, "height": height,
                                                 "width": width, **numerics})
     rho = sim.scene.fluids[0].density

@@ -89,3 +89,31 @@ def test_losing_the_last_free_surface_row_warns_once():
             full.poisson.surface_rows = rows
             full._watch_surface()
     assert full.surface_lost_at is None
+
+
+def test_corrected_gradient_puts_the_surface_half_a_spacing_out():
+    """With gradient_correction the first row's PPE row is the Laplace equation with a
+    p = 0 ghost half a spacing above it: the hydrostatic pressure rho g (H - y), H half a
+    spacing above the first row, satisfies it exactly (p = rho g l0 / 2 there, not 0)."""
+    water = mps.Fluid("water", density=1000.0, kinematic_viscosity=1e-6)
+    scene = mps.Scene(dim=2, spacing=L0)
+    scene.tank((0.0, 0.0), (0.3, 0.2))
+    scene.block(water, (0.0, 0.0), (0.3, 0.1))
+    scene.gravity = (0.0, -9.81)
+    sim = mps.Simulation(scene, dt=1e-4, gradient_correction=True)
+    sim.neighbors.build()
+    sim.poisson.assemble(sim.dt)
+    n = sim.particles.count[None]
+    s = sim.state()
+    x, y, kind = s["position"][:, 0], s["position"][:, 1], s["kind"]
+    first_row = (kind == Kind.FLUID) & (y > 0.1 - L0) & (np.abs(x - 0.15) < 0.15 - 4 * L0)
+    surface = sim.particles.free_surface.to_numpy()[:n] == 1
+    assert first_row.sum() >= 20 and surface[first_row].all()
+    assert np.all(sim.poisson.unknown.to_numpy()[:n][first_row] == 1)   # not p = 0 rows
+    p = 1000.0 * 9.81 * (0.1 - y)
+    col, w = sim.poisson.col.to_numpy(), sim.poisson.w.to_numpy()
+    length, diag = sim.poisson.row_length.to_numpy(), sim.poisson.diag.to_numpy()
+    for i in np.flatnonzero(first_row):
+        j = col[i, :length[i]]
+        residual = diag[i] * p[i] - (w[i, :length[i]] * p[j]).sum()
+        assert abs(residual) < 1e-9 * diag[i] * p[i], (i, residual)

@@ -32,7 +32,8 @@ repulsion, their pressure being p_i). On the ideal lattice M_i = (n0/d) I and th
 Eq. (6) again. Why: the plain sum, normalised by n0, is exact only where the neighbours
 sit on the lattice all round; next to a free surface, a wall's dummies and in a
 disordered arrangement it is not, and that error drives the spurious currents of a
-still column (half of them in a closed tank, BENCHMARKS.md). Where det M_i is below
+still column (half of them in a closed tank, BENCHMARKS.md). With the correction the
+free surface's p = 0 moves half a spacing out (pressure/poisson.py). Where det M_i is below
 ``well_conditioned`` of the lattice's (a filament, a splash: the inverse would amplify
 the noise; the first row of a flat surface has 0.39, a fluid corner 0.14) the plain sum
 is kept.

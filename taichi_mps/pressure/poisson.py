@@ -30,6 +30,21 @@ those p = 0 rows also relieve a start with overlapping particles, and without th
 Eq. (4) source kicked 94 pairs 0.5 l0 apart to 14.9 m/s in the first step (7.6 with n*
 alone; BENCHMARKS.md).
 
+With ``numerics.gradient_correction`` (pressure/gradient.py) the free surface is placed
+half a spacing beyond a free-surface particle, where its slab of fluid ends, instead of
+at its centre. Its row becomes the Laplace equation with one more neighbour, a ghost at
+p = 0 a distance l0/2 along the outward normal (-s_i/|s_i|, s_i = sum_j w_ij r_ij over
+the row's neighbours):
+
+    (sum_j w_ij + |s_i| / (l0/2)) p_i - sum_j w_ij p_j = 0,
+
+which for a linear pressure gives p_i = l0/2 |grad p| along the normal (rho g l0/2 under
+a flat surface at rest). The row keeps A symmetric and strictly diagonally dominant. Why:
+the corrected gradient is exact, so with p = 0 at the centre the still column's
+pressure fell by rho g l0/2 (7.1% L2 error at l0 = 0.02 m); the plain sum's error at
+the surface had happened to make up for it. A free-surface particle with s_i = 0 (no
+neighbour) keeps p = 0.
+
 Wall particles with no fluid (or mirror) neighbour are left out of the system
 (EXCLUDED). The rows are stored once per step (column index and w_ij) so each solver
 iteration is a plain sparse product.
@@ -64,7 +79,10 @@ class PressurePoisson:
         self.two_fluid = coupling is not None
         self.open_ends = open_ends             # inlet/outlet mirrors impose pressures
         self.arrangement = numerics.free_surface and numerics.surface_asymmetry > 0.0
+        self.surface_offset = numerics.free_surface and numerics.gradient_correction
         self.pair_sums = 9 + (particles.dim if self.arrangement else 0)   # see _pair
+        self.normal_slot = self.pair_sums
+        self.pair_sums += particles.dim if self.surface_offset else 0
         self.dirichlet_rows = ti.field(ti.i32, ())
         self.surface_rows = 0   # free-surface (p = 0) rows of the last solve
         cap, width = particles.capacity, neighbors.max_neighbors
@@ -87,7 +105,8 @@ class PressurePoisson:
         #        fluid or mirror neighbours within re_lap, n~ (own fluid and walls),
         #        gas neighbours within re_lap, sum w over the gas fluid's particles (re_n),
         #        sum w e_ij (re_n; dim components, only with the free surface's arrangement
-        #        test)]
+        #        test), sum w r_ij (re_lap, the row's neighbours; dim components, only with
+        #        the surface offset)]
         kind_j = self.p.kind[j]
         if kind_j != Kind.INACTIVE:
             acc[0] += weight(r, self.lat.re_n)
@@ -113,6 +132,9 @@ class PressurePoisson:
                     if self.coupling.is_gas(j):
                         acc[7] += 1.0
                     w *= self.coupling.pair_factor(i, j)
+                if ti.static(self.surface_offset):
+                    for a in ti.static(range(self.p.dim)):
+                        acc[self.normal_slot + a] += w * rij[a]
                 k = ti.cast(acc[3], ti.i32)
                 self.col[i, k] = j
                 self.w[i, k] = w
@@ -131,6 +153,15 @@ class PressurePoisson:
             asymmetry += acc[9 + a] ** 2
         return n_star <= self.lat.n0_flat or \
             ti.sqrt(asymmetry) >= self.num.surface_asymmetry * self.lat.asymmetry_flat
+
+    @ti.func
+    def _offset_surface_row(self, i, acc: ti.template()):
+        """Free-surface row i with p = 0 half a spacing out (module docstring)."""
+        s = ti.Vector([acc[self.normal_slot + a] for a in ti.static(range(self.p.dim))])
+        if s.norm() > 0.0:
+            self.diag[i] = acc[2] + s.norm() / (0.5 * self.lat.spacing)
+            self.rhs[i] = 0.0
+            self.unknown[i] = 1
 
     @ti.func
     def _virtual_pair(self, i, xv, riv, r, layer, acc: ti.template()):
@@ -191,6 +222,9 @@ class PressurePoisson:
                 elif surface:
                     p.pressure[i] = 0.0
                     ti.atomic_add(self.dirichlet_rows[None], 1)
+                    if ti.static(self.surface_offset):
+                        if kind == Kind.FLUID:
+                            self._offset_surface_row(i, acc)
                 elif acc[2] > 0.0:
                     if ti.static(self.two_fluid):
                         self.coupling.candidate[i] = 1
