@@ -139,13 +139,15 @@ def _hydrostatic_case() -> Case:
     return Case(
         "hydrostatic", "L2 error of the time-mean probe pressure vs rho g (H - y)", base, variants,
         measure, metrics=("oscillation", "max_speed"),
-        notes=[f"Water column H = {height} m, tank 0.2 m wide, mixed source (the scene's), "
+        notes=[f"Water column H = {height} m, tank 0.2 m wide, mixed source and the corrected "
+               "pressure gradient (the scene's; 'gradient plain' is the row without it), "
                f"run to t = {base['until']} s, numbers over t = {base['settle']}-{base['until']} s "
                f"({base['samples']} samples; the validation runs 0.5-1 s, shortened here). "
                "oscillation: std in time of the lowest probe / rho g H.",
-               "This error is dominated by the scheme's spurious particle noise (BENCHMARKS.md, "
-               "Hydrostatic column): any change that perturbs the noise, even a tighter "
-               "tolerance, moves it by a few points, so this front ranks noise as much as accuracy.",
+               "The scheme's spurious particle noise moves this error (BENCHMARKS.md, "
+               "Hydrostatic column): with the plain gradient any change that perturbs the "
+               "noise, even a tighter tolerance, moved it by a few points; with the corrected "
+               "one by a fraction of a point, so the front still ranks noise as well as accuracy.",
                f"Time-step limit: courant_limit 0.4 at the free-fall speed sqrt(2 g H) at "
                f"l0 = {spacing} m: {limit:.3g} s; the baseline dt = 5e-4 s is "
                f"{5e-4 / limit:.2f} of it. The resolution runs keep dt = 5e-4 s.",
@@ -485,7 +487,7 @@ def _plot(path: Path, case: Case, rows: list, front: list, picks: dict) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     knobs = [k for k in KNOB_ORDER if any(r["knob"] == k for r in rows)]
-    markers = dict(zip(KNOB_ORDER, "o^sD<vP*hX", strict=True))   # the same in every case
+    markers = dict(zip(KNOB_ORDER, "o^sDv<P*hX", strict=True))   # the same in every case
     for knob in knobs:
         pts = [r for r in rows if r["knob"] == knob and r["status"] == "ok"
                and r["error"] > 0 and math.isfinite(r["error"])]

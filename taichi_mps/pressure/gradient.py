@@ -35,8 +35,8 @@ disordered arrangement it is not, and that error drives the spurious currents of
 still column (half of them in a closed tank, BENCHMARKS.md). With the correction the
 free surface's p = 0 moves half a spacing out (pressure/poisson.py). Where det M_i is below
 ``well_conditioned`` of the lattice's (a filament, a splash: the inverse would amplify
-the noise; the first row of a flat surface has 0.39, a fluid corner 0.14) the plain sum
-is kept.
+the noise; in 2D at re = 3.1 l0 the first row of a flat surface has 0.39, a fluid
+corner 0.14) the plain sum is kept.
 
 The light loop that moves the particles also collects the run's health numbers, so they
 cost no extra launch.

@@ -43,7 +43,7 @@ a flat surface at rest). The row keeps A symmetric and strictly diagonally domin
 the corrected gradient is exact, so with p = 0 at the centre the still column's
 pressure fell by rho g l0/2 (7.1% L2 error at l0 = 0.02 m); the plain sum's error at
 the surface had happened to make up for it. A free-surface particle with s_i = 0 (no
-neighbour) keeps p = 0.
+neighbour), and a wall particle flagged free surface, keep p = 0.
 
 Wall particles with no fluid (or mirror) neighbour are left out of the system
 (EXCLUDED). The rows are stored once per step (column index and w_ij) so each solver
