@@ -221,7 +221,10 @@ def cmd_validate(args) -> int:
         runs = validation.dam_break(resolutions=args.resolutions or (20, 40),
                                     until=args.until or 1.0, out=out, **settings)
         for r in runs:
-            print(f"a/l0 = {r['resolution']}: front Z = {r['Z'][-1]:.3f} at T = {r['T'][-1]:.3f}")
+            m = r["measured"]
+            print(f"a/l0 = {r['resolution']}: front Z = {r['Z'][-1]:.3f} at T = {r['T'][-1]:.3f}; "
+                  f"against the measured front (T <= {m['T'][-1]:.2f}): mean {m['mean']:+.3f}, "
+                  f"rms {m['rms']:.3f} (units of a)")
         print(f"wrote {out / 'front.csv'} and {out / 'front.png'}")
     return 0
 

@@ -191,7 +191,9 @@ def _dam_break_case() -> Case:
         notes=[f"Dam break a = 0.146 m, surge front Z = x/a to t = {until} s (T = "
                f"{until * math.sqrt(2 * G / 0.146):.2f}, before the far wall at T ~ 3), 50 samples.",
                f"Reference: the project's own finest run, a/l0 = {finest} with the baseline "
-               "numerics (no experimental data is bundled). Its own resolution error is not "
+               "numerics: the measured front (validation.MEASURED_FRONT, 9 points, from a "
+               "column released by a gate the runs do not model; every run leads it) would "
+               "rank the knobs by that lead. Its own resolution error is not "
                "known, so the errors of the finer runs are understated; the front is read to "
                "a spacing, so errors below ~l0/a = 0.05 at a/l0 = 20 are at the reading's grain.",
                "Time step: the scene sets dt from a Courant number at the Ritter front speed "

@@ -146,10 +146,29 @@ def dam_break_front(resolution=20, until=1.0, samples=100, a=0.146, **numerics) 
             **cost.result(), "T": t * np.sqrt(2 * G / a), "Z": x / a, "t": t, "x": x}
 
 
+#: The measured surge front of Koshizuka & Oka (1996, Nucl. Sci. Eng. 123:421; a = 0.146 m,
+#: the column a x 2a, as scenes/dam_break.py): (T, Z), the digitized points of PySPH's
+#: examples/db_exp_data.py. The experiment's gate is not modelled (the run starts from a
+#: column at rest with the gate gone), so a simulated front is expected to lead it.
+MEASURED_FRONT = np.array([[0.0, 1.000], [0.381, 1.111], [0.769, 1.252], [1.153, 1.505],
+                           [1.537, 1.892], [1.935, 2.241], [2.323, 2.615], [2.719, 3.003],
+                           [3.096, 3.624]])
+
+
+def front_against_measured(run) -> dict:
+    """The run's front at the measured points' T (those it reached): Z - Z_measured."""
+    T, Z = MEASURED_FRONT[MEASURED_FRONT[:, 0] <= run["T"][-1]].T
+    dz = np.interp(T, run["T"], run["Z"]) - Z
+    return {"T": T, "dZ": dz, "rms": float(np.sqrt(np.mean(dz**2))), "mean": float(dz.mean())}
+
+
 def dam_break(resolutions=(20, 40), until=1.0, out="renders/dam_break_front", **numerics) -> list:
-    """Front position at several resolutions: CSV + plot; the differences between them
-    are the resolution error (no experiment data is bundled)."""
+    """Front position at several resolutions: CSV + plot, with the measured front of
+    Koshizuka & Oka (MEASURED_FRONT; each run's difference from it as ``measured``); the
+    differences between the runs are the resolution error."""
     runs = [dam_break_front(r, until=until, **numerics) for r in resolutions]
+    for r in runs:
+        r["measured"] = front_against_measured(r)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "front.csv", "w", newline="") as f:
@@ -162,6 +181,7 @@ def dam_break(resolutions=(20, 40), until=1.0, out="renders/dam_break_front", **
     fig, ax = plt.subplots(figsize=(6, 4))
     for r in runs:
         ax.plot(r["T"], r["Z"], label=f"a/l0 = {r['resolution']} ({r['particles']} particles)")
+    ax.plot(*MEASURED_FRONT.T, "ko", mfc="none", label="measured (Koshizuka & Oka 1996)")
     ax.set(xlabel=r"$T = t \sqrt{2g/a}$", ylabel="Z = front / a", title="Dam break surge front")
     ax.legend()
     _save(fig, out, "front")

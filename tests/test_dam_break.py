@@ -1,5 +1,6 @@
 """Dam break (a = 0.146 m, column a x 2a, tank 4a): stable through the wall impact,
-the surge front bounded by the ideal (Ritter) front and converging with resolution."""
+the surge front bounded by the ideal (Ritter) front and the measured one, and converging
+with resolution."""
 
 import numpy as np
 import pytest
@@ -33,3 +34,13 @@ def test_front_reaches_the_far_wall_and_converges(fronts):
     T = np.linspace(0.3, 2.5, 12)
     dz = np.abs(np.interp(T, coarse["T"], coarse["Z"]) - np.interp(T, fine["T"], fine["Z"]))
     assert dz.max() < 0.15, dz
+
+
+def test_front_never_trails_the_measured_one(fronts):
+    """Koshizuka & Oka's measured front (validation.MEASURED_FRONT) had a gate to lift and
+    a floor's friction; the simulated column starts free, so its front may lead but not
+    trail it by more than the reading's grain, one spacing."""
+    for r in fronts.values():
+        m = validation.front_against_measured(r)
+        assert len(m["T"]) == len(validation.MEASURED_FRONT)
+        assert m["dZ"].min() > -1.0 / r["resolution"], m["dZ"]
