@@ -84,7 +84,9 @@ class PressurePoisson:
         self.normal_slot = self.pair_sums
         self.pair_sums += particles.dim if self.surface_offset else 0
         self.dirichlet_rows = ti.field(ti.i32, ())
-        self.surface_rows = 0   # free-surface (p = 0) rows of the last solve
+        # free-surface rows of the last solve: p = 0 there, or half a spacing out with the
+        # surface offset; either anchors the pressure level (no gauge, negative p clipped)
+        self.surface_rows = 0
         cap, width = particles.capacity, neighbors.max_neighbors
         self.source = SOURCES[numerics.source_term](particles, lattice, numerics)
         self.col = ti.field(ti.i32, (cap, width))
