@@ -1,5 +1,6 @@
 """Pipe flow with pressure-fixed inlet and outlet (issue 3), on a short coarse channel:
-L = 0.6 m, h = 0.2 m, l0 = 0.02 m, nu = 1e-2 m^2/s, G = 500 Pa/m as in the paper's case."""
+L = 0.6 m, h = 0.2 m, l0 = 0.02 m, nu = 1e-2 m^2/s, G = 500 Pa/m as in the paper's case, with
+the numerics of scenes/poiseuille.py."""
 
 import numpy as np
 import pytest
@@ -18,7 +19,7 @@ def pipe_sim(inlet=G * L, outlet=0.0, wall_layers=4, **numerics):
     scene.pipe(fluid, length=L, height=H, inlet_pressure=inlet, outlet_pressure=outlet,
                wall_layers=wall_layers)
     settings = {"clip_negative_pressure": False, "source_term": "divergence",
-                "free_surface": False, **numerics}
+                "free_surface": False, "gradient_correction": True, **numerics}
     return mps.Simulation(scene, dt=2e-4, **settings)
 
 
@@ -68,6 +69,19 @@ def start_up_error(sim):
 def test_start_up_follows_the_series_solution(run_to_one_second):
     error, u, exact = start_up_error(run_to_one_second[0])
     assert error < 0.05, (u, exact)
+
+
+def test_the_planes_hold_their_pressures(run_to_one_second):
+    """The pressure of the inner fluid, a line in x, meets the imposed pressures at the
+    planes themselves (with mirrors all at the plane's pressure it met them ~1.3 l0
+    beyond: 289 Pa at the inlet, 4.1 Pa at the outlet)."""
+    s = run_to_one_second[0].state()
+    x, p = s["position"], s["pressure"]
+    inner = ((s["kind"] == Kind.FLUID) & (np.abs(x[:, 0] - L / 2) < L / 4)
+             & (x[:, 1] > 2 * L0) & (x[:, 1] < H - 2 * L0))
+    slope, at_inlet = np.polyfit(x[inner, 0], p[inner], 1)
+    at_outlet = at_inlet + slope * L
+    assert abs(at_inlet - G * L) < 0.02 * G * L and abs(at_outlet) < 0.02 * G * L, (at_inlet, at_outlet)
 
 
 def test_single_layer_wall_pipe_follows_the_series_solution():

@@ -5,13 +5,24 @@ Every step, after the correction, one serialized kernel keeps the boundary:
 
 1. Mirror particles. Every fluid particle within l0 of a plane gets images at 1, 2, ...
    K l0 beyond it (kind MIRROR; K = ceil(re_max / l0), 4 for re = 3.1 l0), carrying the
-   plane's pressure and the particle's velocity. They complete the neighbourhoods of
-   the particles at the plane (all operators, up to the largest radius: with only two
-   layers the pressure gradient there is one-sided and pushes the particles out) and
-   enter the PPE and the pressure gradient as Dirichlet neighbours at the imposed
-   pressure (the approach of the open PolyMPS code). They are rebuilt every step. When
-   two particles of a row are inside the band, the first image of the deeper one would
-   land on the other: such a particle gets no images (the other's cover the spot).
+   particle's velocity and the pressure continued linearly through the plane, p_plane +
+   g (depth < 0), g the slope of the line through p_plane fitted to the fluid of its row
+   within K l0 of the plane (the last solve's pressure). They complete the
+   neighbourhoods of the particles at the plane (all operators, up to the largest
+   radius: with only two layers the pressure gradient there is one-sided and pushes the
+   particles out) and enter the PPE and the pressure gradient as Dirichlet neighbours
+   (the approach of the open PolyMPS code, whose mirrors carry p_plane itself). They are
+   rebuilt every step. When two particles of a row are inside the band, the first image
+   of the deeper one would land on the other: such a particle gets no images (the
+   other's cover the spot).
+
+   Why the continuation: mirrors all at p_plane are a Dirichlet zone K l0 deep, and the
+   fluid's pressure met p_plane about 1.3 l0 beyond the plane, not at it: in the 0.6 m
+   test pipe (l0 = 0.02 m, 300 Pa) the interior gradient was 476-480 Pa/m against 500,
+   and the flow lagged the series solution by 1.4% (plain gradient, which overstates a
+   gradient by ~1.7% on the sheared arrangement and so hid most of it) to 2.9% (the
+   corrected gradient) of u_max. With the continuation the gradient is 496-497 Pa/m
+   (BENCHMARKS.md). The slope lags the solve by one step.
 2. Outflow. A fluid particle that has crossed a plane (d < 0) is removed; its slot is
    reused.
 3. Inflow, where space opens up. The channel's lattice rows are followed at the inlet:
@@ -59,6 +70,8 @@ class InflowOutflow:
         self.created = ti.field(ti.i32, cap)       # indices of this step's new particles
         self.spawn = ti.Vector.field(2, REAL, cap)  # where each new particle started
         self.counts = ti.field(ti.i32, 3)          # this step: [created, removed, mirrors]
+        # per plane and row: [sum (p - p_plane) d, sum d^2] over the fluid within K l0
+        self.slope_sums = ti.Vector.field(2, REAL, (2, self.rows))
         self.totals = [0, 0]                       # created, removed over the run
 
     @staticmethod
@@ -75,6 +88,19 @@ class InflowOutflow:
         else:
             d = self.outlet_x - x[0]
         return d
+
+    @ti.func
+    def row(self, x):
+        """The channel's lattice row that x is in."""
+        r = ti.cast(ti.floor((x[1] - self.y0) / self.l0), ti.i32)
+        return ti.min(ti.max(r, 0), self.rows - 1)
+
+    @ti.func
+    def plane_pressure(self, plane: ti.template()):
+        value = self.inlet_pressure
+        if ti.static(plane == 1):
+            value = self.outlet_pressure
+        return value
 
     @ti.func
     def inward(self, plane: ti.template()):
@@ -239,8 +265,7 @@ class InflowOutflow:
                 self.row_first[r] = -1
             for i in range(n):
                 if p.kind[i] == Kind.FLUID and self.depth(p.position[i], 0) < 3.0 * self.l0:
-                    r = ti.cast(ti.floor((p.position[i][1] - self.y0) / self.l0), ti.i32)
-                    r = ti.min(ti.max(r, 0), self.rows - 1)
+                    r = self.row(p.position[i])
                     first = self.row_first[r]
                     if first < 0 or p.position[i][0] < p.position[first][0]:
                         self.row_first[r] = i
@@ -265,8 +290,18 @@ class InflowOutflow:
                             p.release(slot)
             for q in range(self.counts[0]):
                 self._descend(q)
-            # Mirrors of the fluid within l0 of each plane.
+            # Each row's pressure slope at each plane, for the mirrors' pressure.
+            for plane, r in ti.ndrange(2, self.rows):
+                self.slope_sums[plane, r] = ti.Vector.zero(REAL, 2)
             m = p.count[None]
+            for i in range(m):
+                if p.kind[i] == Kind.FLUID:
+                    for plane in ti.static(range(2)):
+                        d = self.depth(p.position[i], plane)
+                        if d >= 0.0 and d < self.layers * self.l0:
+                            excess = p.pressure[i] - self.plane_pressure(plane)
+                            self.slope_sums[plane, self.row(p.position[i])] += ti.Vector([excess * d, d * d])
+            # Mirrors of the fluid within l0 of each plane.
             for i in range(m):
                 if p.kind[i] == Kind.FLUID:
                     for plane in ti.static(range(2)):
@@ -279,10 +314,11 @@ class InflowOutflow:
                                         i, slot, p.position[i] - k * self.l0 * self.inward(plane),
                                         Kind.MIRROR,
                                     )
-                                    if ti.static(plane == 0):
-                                        p.pressure[slot] = self.inlet_pressure
-                                    else:
-                                        p.pressure[slot] = self.outlet_pressure
+                                    sums = self.slope_sums[plane, self.row(p.position[i])]
+                                    slope = 0.0
+                                    if sums[1] > 0.0:
+                                        slope = sums[0] / sums[1]
+                                    p.pressure[slot] = self.plane_pressure(plane) + slope * (d - k * self.l0)
                                     self.counts[2] += 1
 
     def run(self):
