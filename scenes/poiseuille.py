@@ -28,9 +28,12 @@ def build(length=2.0, height=0.2, spacing=0.02, dt=2.0e-4, inlet_pressure=1000.0
     # No free surface: p < 0 must not be clipped (it would distort a flow driven towards a
     # 0 Pa outlet). The divergence source: a number-density source acts through a Poisson
     # problem as long as the pipe, and the small mean density shift of the sheared
-    # particle rows becomes kPa of spurious pressure (see pressure/source.py).
+    # particle rows becomes kPa of spurious pressure (see pressure/source.py). The
+    # corrected pressure gradient: on the sheared arrangement the plain sum overstates
+    # the driving gradient by ~2%, and the profile came out 3.3% (L2) high with it, 1.3%
+    # with the correction (BENCHMARKS.md).
     return scene, {"dt": dt, "clip_negative_pressure": False, "source_term": "divergence",
-                   "free_surface": False}
+                   "free_surface": False, "gradient_correction": True}
 
 
 if __name__ == "__main__":

@@ -221,7 +221,7 @@ def _poiseuille_case() -> Case:
         *_tolerance_variants(),
         Variant("source_term", "mixed", {"source_term": "mixed"}),
         Variant("source_term", "standard", {"source_term": "standard"}),
-        CORRECTED_GRADIENT,
+        PLAIN_GRADIENT,
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (0.25, 0.1, 0.01)),
     ]
@@ -229,7 +229,9 @@ def _poiseuille_case() -> Case:
         "poiseuille", "L2 error of the start-up profile vs the series solution (units of u_max)",
         base, variants, measure, metrics=("near_wall_error", "max_error"),
         notes=["A shortened pipe case: L = 0.6 m (inlet 300 Pa: the paper's pressure gradient, "
-               "u_max = 0.25 m/s), h = 0.2 m, nu = 1e-2 m^2/s, from rest; the profile at mid-length "
+               "u_max = 0.25 m/s), h = 0.2 m, nu = 1e-2 m^2/s, from rest, the divergence source and "
+               "the corrected pressure gradient (the scene's; 'gradient plain' is the row without "
+               "it); the profile at mid-length "
                "every 5 steps of t = 0.9-1.0 s against the start-up series solution at each "
                "sample's time (the full 15 s case takes ~8 min a run). near_wall_error: the "
                "largest error of the two rows beside each wall.",
