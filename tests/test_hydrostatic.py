@@ -6,7 +6,9 @@ strict xfail: the standard and mixed source terms both let a row-alternating (od
 mode grow from the free surface and the floor, and the resulting spurious currents
 (~0.12 sqrt(gH)) spoil it. The corrective matrix on the pressure gradient
 (gradient_correction) halves them and meets the pressure target (1.9%), but its largest
-speed is still 0.064 sqrt(gH). See BENCHMARKS.md for the measured numbers.
+speed is still 0.064 sqrt(gH): with it the currents scale as ~0.25 sqrt(g l0), so the
+target needs about 25 rows, and this column has 15. See BENCHMARKS.md for the measured
+numbers.
 """
 
 import pytest
