@@ -61,6 +61,8 @@ class Numerics:
     shifting_pairing: float = 0.0    # R of Lind et al.'s anti-pairing factor in shifting
     #                                  (0: off; 0.2: theirs; on in scenes/hysing_bubble.py)
     courant_limit: float = 0.4       # the run stops when max|u| dt / l0 exceeds it
+    adaptive_courant: float = 0.0    # > 0: each step's dt = min(the scene's dt, this x l0 /
+    #                                  max|u| of the last step); 0: the scene's dt throughout
     viscous_limit: float = 0.2       # dt must satisfy dt <= viscous_limit l0^2 / nu_max
     neighbor_skin: float = 0.4       # l0; Verlet-list margin, rebuilt when a particle moves skin/2
     curvature_smoothing: int = 8     # passes over the interface curvature (surface_tension.py)
@@ -84,6 +86,7 @@ class Numerics:
         "shifting": (0.0, 10.0),
         "shifting_pairing": (0.0, 1.0),
         "courant_limit": (1e-3, 1.0),
+        "adaptive_courant": (0.0, 1.0),
         "viscous_limit": (1e-3, 1.0),
         "neighbor_skin": (0.0, 2.0),
         "curvature_smoothing": (0, 64),
@@ -103,6 +106,12 @@ class Numerics:
         for name, allowed in self.CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"numerics {name} must be one of {allowed}, got {getattr(self, name)!r}")
+        if self.adaptive_courant >= self.courant_limit:
+            raise ValueError(f"numerics adaptive_courant must be below courant_limit = "
+                             f"{self.courant_limit}, got {self.adaptive_courant!r}")
+        if self.adaptive_courant > 0.0 and self.source_term == "mixed":
+            raise ValueError("numerics adaptive_courant needs source_term 'standard' or "
+                             "'divergence': Eq. (3)'s second difference of n assumes one dt")
         for name in ("clip_negative_pressure", "free_surface", "gradient_correction"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"numerics {name} must be True or False")

@@ -227,6 +227,14 @@ def _continue(sim, out: Path, identity: dict, every, probe_steps) -> dict:
     return resumed
 
 
+def _done(sim, until: float, last_step: int) -> bool:
+    """A fixed dt runs its steps_until count; an adaptive one runs until t = until (its
+    steps are cut to end there and on the frames' times)."""
+    if sim.adaptive:
+        return sim.time >= until - 1e-9 * sim.dt
+    return sim.step_count >= last_step
+
+
 def run(sim, until: float, every: float | None = None, out=None, color: str = "speed",
         video: bool = True, progress: bool = False, fps: int = 25, color_range=None,
         vtu: bool = True, probe_steps: int | None = None, checkpoint_every: int = 1,
@@ -256,7 +264,8 @@ def run(sim, until: float, every: float | None = None, out=None, color: str = "s
             every, probe_steps = resumed["every"], resumed["probe_steps"]
     if not until > sim.time:
         raise ValueError(f"until must be a time > the current t = {sim.time} s, got {until!r}")
-    total = sim.steps_until(until)
+    total = sim.steps_until(until)   # with adaptive_courant: the fewest
+    step0 = sim.step_count
     wall0 = time.perf_counter()
     interrupt = _DeferredInterrupt(enabled=out is not None)
     try:
@@ -267,10 +276,12 @@ def run(sim, until: float, every: float | None = None, out=None, color: str = "s
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=total, unit="step", dynamic_ncols=True, mininterval=0.5)
+            bar = tqdm(total=None if sim.adaptive else total, unit="step", dynamic_ncols=True,
+                       mininterval=0.5)
         with interrupt:
-            for _ in range(total):
-                last = sim.step()
+            while not _done(sim, until, step0 + total):
+                # an adaptive step also ends on the next frame's time
+                last = sim.step(min(until, recorder.next_frame) if recorder is not None else until)
                 if recorder is not None:
                     recorder.after_step(last)
                 if bar is not None:
@@ -298,7 +309,7 @@ def run(sim, until: float, every: float | None = None, out=None, color: str = "s
     frames = recorder.frames if recorder is not None else None
     fluid = sim.state()["kind"] == Kind.FLUID
     return {
-        "steps": total, "wall_seconds": wall, "frames": frames.index if frames else 0,
+        "steps": sim.step_count - step0, "wall_seconds": wall, "frames": frames.index if frames else 0,
         "out": str(out) if out is not None else None,
         "video": str(frames.video.path) if frames and frames.video else None,
         "pvd": str(frames.pvd.path) if frames and frames.pvd else None,

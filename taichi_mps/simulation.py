@@ -69,7 +69,11 @@ class Simulation:
                              "corrective matrix is built for one fluid's pressure gradient)")
         self.arch = runtime.init(arch, threads=threads, deterministic=deterministic)
 
+        # dt: the scene's step, and with adaptive_courant the largest a step may take;
+        # step_dt: the last step's own
         self.scene, self.dim, self.dt = scene, scene.dim, float(dt)
+        self.step_dt = self.dt
+        self._max_speed: float | None = None   # max|u| now, for the adaptive step
         self.spacing = scene.spacing
         self.lattice = LatticeConstants.of(self.dim, self.spacing, self.numerics)
         self.time, self.step_count = 0.0, 0
@@ -174,9 +178,10 @@ class Simulation:
         self.last: dict = {}
 
     # -- the algorithm -------------------------------------------------------------------
-    def step(self) -> dict:
-        """Advance one time step; returns this step's numbers (see ``last``)."""
-        dt = self.dt
+    def step(self, until: float | None = None) -> dict:
+        """Advance one time step (with adaptive_courant, one that ends at ``until`` at
+        the latest); returns this step's numbers (see ``last``)."""
+        dt = self._next_dt(until)
         try:
             if self.explicit.effects:
                 self._update_neighbors()                      # at r^k (viscosity needs it)
@@ -197,8 +202,25 @@ class Simulation:
             self._fail(str(e))
         self.time += dt
         self.step_count += 1
+        self.step_dt = dt
         self._check(iterations, residual)
         return self.last
+
+    def _next_dt(self, until: float | None) -> float:
+        """The scene's dt, or with adaptive_courant the step that puts the fastest
+        particle at that Courant number, capped by the scene's dt (which the viscous and
+        capillary limits were checked on) and by ``until``."""
+        target = self.numerics.adaptive_courant
+        if not target > 0.0:
+            return self.dt
+        if self._max_speed is None:   # the first step, or after a resume
+            s = self.particles.to_numpy()
+            fluid = s["kind"] == Kind.FLUID
+            self._max_speed = float(np.linalg.norm(s["velocity"][fluid], axis=1).max(initial=0.0))
+        dt = min(self.dt, target * self.spacing / max(self._max_speed, 1e-300))
+        if until is not None and until - self.time < dt:
+            dt = max(until - self.time, 1e-12 * self.dt)
+        return dt
 
     def _update_neighbors(self):
         t0 = time.perf_counter()
@@ -218,9 +240,10 @@ class Simulation:
 
     def _check(self, iterations: int, residual: float):
         max_speed, kinetic, bad, escaped, fluid = self.gradient.health.to_numpy()
-        courant = max_speed * self.dt / self.spacing
+        self._max_speed = float(max_speed)
+        courant = max_speed * self.step_dt / self.spacing
         self.last = {
-            "t": self.time, "step": self.step_count, "dt": self.dt,
+            "t": self.time, "step": self.step_count, "dt": self.step_dt,
             "kinetic_energy": kinetic * self.spacing**self.dim, "max_speed": max_speed,
             "courant": courant, "ppe_iterations": iterations, "ppe_residual": residual,
             "fluid_particles": int(fluid), "particles": int(self.particles.count[None]),
@@ -295,7 +318,12 @@ class Simulation:
         return run(self, until=until, every=every, out=out, **options)
 
     def steps_until(self, until: float) -> int:
+        """Steps of the scene's dt to t = until (with adaptive_courant: the fewest)."""
         return max(0, int(math.ceil((until - self.time) / self.dt - 1e-9)))
+
+    @property
+    def adaptive(self) -> bool:
+        return self.numerics.adaptive_courant > 0.0
 
     def advance(self, steps: int) -> float:
         """Run ``steps`` steps without observers; returns wall seconds."""

@@ -112,8 +112,8 @@ def test_pipe_interrupted_by_ctrl_c_resumes_bitwise_identical(tmp_path, monkeypa
     stop_at = 27                   # between frames (every = 20 steps)
     step = b.step
 
-    def step_then_ctrl_c():
-        result = step()
+    def step_then_ctrl_c(*args):
+        result = step(*args)
         if b.step_count == stop_at:
             os.kill(os.getpid(), signal.SIGINT)   # taken at the end of this step
         return result
