@@ -60,8 +60,9 @@ class Setup:
     (the error is then ``build_error``)."""
 
     sim: object
-    steps: int
+    steps: int                       # with ``until``: the fewest (steps of the cap)
     sample_every: int = 10
+    until: float | None = None       # adaptive steps (adaptive_courant): run to this time
     open_axes: tuple = ()            # axes without walls (a pipe's flow direction)
     energy_floor: float | None = None  # J (per m of depth in 2D): room on top of the released PE
     ke_limit: float | None = None    # a fixed KE bound instead of the released PE
@@ -133,25 +134,36 @@ class Runner:
     def run(self) -> Record:
         from .simulation import SimulationError
 
+        setup, sim = self.setup, self.sim
         self.sample()
+        k = 0
         try:
-            for k in range(self.setup.steps):
-                self.record.steps.append(dict(self.sim.step()))
-                if (k + 1) % self.setup.sample_every == 0 or k + 1 == self.setup.steps:
+            while (sim.time < setup.until - 1e-9 * sim.dt) if setup.until else k < setup.steps:
+                self.record.steps.append(dict(sim.step(setup.until)))
+                k += 1
+                if k % setup.sample_every == 0:
                     self.sample()
+            if k % setup.sample_every != 0:
+                self.sample()
         except SimulationError as e:
             self.record.error = str(e)
             good = dict(e.last_good)
             good["number_density"] = np.zeros(len(good["kind"]))
-            good["time"] = e.time - self.sim.dt   # the state before the failing step
+            good["time"] = e.time - sim.step_dt   # the state before the failing step
             self.record.last_state = good
         return self.record
 
 
+def simulated_time(record: Record) -> float:
+    """Seconds the completed steps covered (the failing step is not counted)."""
+    return float(sum(s["dt"] for s in record.steps))
+
+
 def standard_criteria(setup: Setup, record: Record, sim) -> list[Criterion]:
     steps, samples = record.steps, record.samples
-    planned = setup.steps
-    crit = [Criterion("completed", len(steps) / planned, 1.0, at_least=True, note=record.error)]
+    done = (simulated_time(record) / setup.until if setup.until
+            else len(steps) / setup.steps)
+    crit = [Criterion("completed", done, 1.0, at_least=True, note=record.error)]
     kinetic = [s["kinetic_energy"] for s in steps]
     state = record.last_state
     finite = all(math.isfinite(k) for k in kinetic) and bool(
@@ -240,6 +252,5 @@ def run_case(name: str, long: bool = False) -> Result:
         crit = standard_criteria(setup, record, sim)
     if setup.judge is not None:
         crit += setup.judge(sim, record)
-    simulated = len(record.steps) * sim.dt   # the failing step is not counted
-    return Result(name, long, len(record.steps), simulated, time.perf_counter() - t0, crit,
+    return Result(name, long, len(record.steps), simulated_time(record), time.perf_counter() - t0, crit,
                   record.error, setup.notes, record, sim)
