@@ -28,7 +28,8 @@ PRESETS = {
 }
 
 SCENE_PRESETS = {
-    "dam_break": {"fast": {"resolution": 10}, "balanced": {"courant": 0.4},
+    "dam_break": {"fast": {"resolution": 10},
+                  "balanced": {"courant": 0.4, "adaptive_courant": 0.3},
                   "accurate": {"resolution": 30}},
     "poiseuille": {"fast": {"dt": 2e-3}, "balanced": {"spacing": 0.2 / 15},
                    "accurate": {"spacing": 0.01}},
@@ -39,10 +40,15 @@ DERIVATION = {
             "(dam break) and 0.02 points (pipe, Laplace) of the converged solve, 22-58% fewer PPE "
             "iterations than 1e-4; dam_break a/l0 = 10 and poiseuille dt = 2e-3 s (0.25 x the "
             "viscous limit): the cheapest front points, on the fronts of all three study runs",
-    "balanced": "tolerance 1e-4 (the default); dam_break Courant 0.4 (dt = 1 x limit): the front "
-                "point nearest the geometric mean of the fast and accurate errors in all three "
-                "runs; poiseuille l0 = 0.2/15 m: so in runs 2 and 3 (in run 1 the row took 29.5 s "
-                "instead of 11-13 s, timing noise, and fell off the front)",
+    "balanced": "tolerance 1e-4 (the default); dam_break: adaptive steps at Courant 0.3 under "
+                "the cap of Courant 0.4 at the Ritter speed (the row 'adaptive, Courant 0.3', on "
+                "the front with the fixed dt = 1 x limit, 0.0305 a against 0.0304 a, 1.04 s "
+                "against 1.02 s, in the 2026-12-18 run). The fixed dt, the pick of runs 1-4, "
+                "stops on the Courant limit at t = 0.264 s of the scene's 1 s run (the surge "
+                "outruns the Ritter speed; the study's window ends at 0.25 s); the adaptive one "
+                "runs it in 1269 steps against the scene's 2319. poiseuille l0 = 0.2/15 m: so in "
+                "runs 2 and 3 (in run 1 the row took 29.5 s instead of 11-13 s, timing noise, "
+                "and fell off the front)",
     "accurate": "tolerance 1e-6: the loosest at which every case's error equals the direct "
                 "solve's (or 1e-10's) to three digits; dam_break a/l0 = 30 and poiseuille "
                 "l0 = 0.01 m: the most accurate front points of all three runs",

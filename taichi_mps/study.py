@@ -183,6 +183,8 @@ def _dam_break_case() -> Case:
         CORRECTED_GRADIENT,
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {c / 0.4:g} x limit", {"courant": c}) for c in (0.4, 0.1)),
+        *(Variant("time_step", f"adaptive, Courant {c:g}", {"courant": 0.4, "adaptive_courant": c})
+          for c in (0.2, 0.3)),
     ]
     return Case(
         "dam_break", f"rms |Z - Z_ref| over T = 0-{until * math.sqrt(2 * G / 0.146):.2f} "

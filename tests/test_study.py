@@ -82,6 +82,18 @@ def test_preset_sets_numerics_and_scene_and_set_overrides_it():
     assert all(presets.DERIVATION[name] for name in presets.PRESETS)
 
 
+def test_balanced_dam_break_runs_the_whole_scene():
+    """The study's window ends at t = 0.25 s; the scene runs to 1 s, where a fixed dt at
+    the Courant limit of the Ritter speed stopped (t = 0.264 s: the surge outruns it).
+    The preset's adaptive steps hold the Courant number instead."""
+    module = cli.load_scene_module(SCENES / "dam_break.py")
+    sim = cli.make_simulation(module, cli.preset_settings("balanced", "scenes/dam_break.py"))
+    fixed_steps = sim.steps_until(module.RUN["until"])
+    summary = sim.run(until=module.RUN["until"])
+    assert sim.time == pytest.approx(module.RUN["until"], abs=1e-12)
+    assert summary["steps"] > fixed_steps and sim.last["courant"] < sim.numerics.courant_limit
+
+
 def test_bad_preset_names_the_allowed_ones(monkeypatch, capsys):
     with pytest.raises(ValueError, match=r"preset must be one of \['accurate', 'balanced', 'fast'\]"):
         presets.preset("turbo")
