@@ -116,8 +116,10 @@ def cmd_run(args) -> int:
     parameters, _ = scene_parameters(module, args.set)
     identity = {"scene script": Path(args.scene).name,
                 **{f"scene parameter {k}": v for k, v in parameters.items()}}
+    step = (f"dt <= {sim.dt:g} s at Courant {sim.numerics.adaptive_courant:g}" if sim.adaptive
+            else f"dt = {sim.dt:g} s")
     print(f"{Path(args.scene).name}: {sim.fluid_count} fluid / {sim.particles.count[None]} "
-          f"particles, dt = {sim.dt:g} s, effects: {', '.join(sim.effects)}")
+          f"particles, {step}, effects: {', '.join(sim.effects)}")
     resume_hint = (f"taichi-mps run {args.scene} --resume {out}"
                    + "".join(f" --set {s}" for s in args.set or [])
                    + (" --deterministic" if args.deterministic else "") + " [--until T]")
