@@ -55,6 +55,14 @@ class ExplicitStage:
                 p.position[i] += dt * p.velocity[i]
                 self.nb.track_displacement(i)
 
+    @ti.kernel
+    def restore(self):
+        """Back to the state this step started from (an adaptive step taken again)."""
+        for i in range(self.p.count[None]):
+            self.p.position[i] = self.backup_position[i]
+            self.p.velocity[i] = self.backup_velocity[i]
+            self.p.pressure[i] = self.backup_pressure[i]
+
     def last_good_state(self) -> dict:
         n = self.p.count[None]
         return {

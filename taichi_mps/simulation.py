@@ -1,6 +1,7 @@
 """A scene compiled into Taichi fields and a pipeline of the effects it calls for.
 
-``Simulation.step`` is the paper's algorithm (Sec. 2.1):
+``Simulation.step`` runs the paper's algorithm (Sec. 2.1; ``Simulation._algorithm``) once
+per step, with the step's dt (fixed, or adaptive: ``numerics.adaptive_courant``):
 
     (a) explicit terms and prediction, Eq. (1)-(2)      explicit.ExplicitStage
         collisions of too-close pairs                   effects.collision
@@ -39,6 +40,9 @@ from .pressure.gradient import PressureGradient
 from .pressure.poisson import PressurePoisson
 from .pressure.two_fluid import TwoFluidCoupling, resting_pressure
 from .scene import PIPE_EXTENSION, Scene
+
+#: how often an adaptive step that broke the Courant limit is taken again (Simulation._retry_dt)
+RETRIES = 3
 
 
 class SimulationError(RuntimeError):
@@ -182,6 +186,24 @@ class Simulation:
         """Advance one time step (with adaptive_courant, one that ends at ``until`` at
         the latest); returns this step's numbers (see ``last``)."""
         dt = self._next_dt(until)
+        iterations, residual = self._algorithm(dt)
+        for _ in range(RETRIES):
+            smaller = self._retry_dt(dt)
+            if smaller is None:
+                break
+            self.explicit.restore()
+            self.neighbors.invalidate()
+            dt = smaller
+            iterations, residual = self._algorithm(dt)
+        self.time += dt
+        self.step_count += 1
+        self.step_dt = dt
+        self._check(iterations, residual)
+        return self.last
+
+    def _algorithm(self, dt: float) -> tuple[int, float]:
+        """The paper's step from r^k, u^k to r^k+1, u^k+1; returns the PPE's (iterations,
+        relative residual)."""
         try:
             if self.explicit.effects:
                 self._update_neighbors()                      # at r^k (viscosity needs it)
@@ -200,11 +222,20 @@ class Simulation:
                 self.neighbors.invalidate()
         except NeighborOverflow as e:
             self._fail(str(e))
-        self.time += dt
-        self.step_count += 1
-        self.step_dt = dt
-        self._check(iterations, residual)
-        return self.last
+        return iterations, residual
+
+    def _retry_dt(self, dt: float) -> float | None:
+        """With adaptive_courant, a step whose own speeds broke the Courant limit (an
+        impact can multiply them within one step) is taken again from its start with
+        the dt that puts them at the target; None: keep the step. Not with an inflow
+        (its particles are made and removed in the step) or two fluids (their solve
+        keeps state of its own)."""
+        if not self.adaptive or self.boundaries is not None or self.poisson.two_fluid:
+            return None
+        speed = float(self.gradient.health.to_numpy()[0])
+        if not (math.isfinite(speed) and speed * dt / self.spacing > self.numerics.courant_limit):
+            return None
+        return self.numerics.adaptive_courant * self.spacing / speed
 
     def _next_dt(self, until: float | None) -> float:
         """The scene's dt, or with adaptive_courant the step that puts the fastest

@@ -191,25 +191,26 @@ def dt_beyond_courant(long: bool) -> Setup:
                  notes="dt = 0.6 l0 / u_ref")
 
 
-def dt_at_courant_adaptive(long: bool) -> Setup:
-    """dt at the Courant limit against the Ritter speed, which a fixed step cannot hold
-    (the surge outruns that speed: at a/l0 = 20 the run stops at t = 0.264 s), as the cap
-    of adaptive steps (adaptive_courant 0.3, the dam break's balanced preset): the run
-    must adapt instead of stopping, its Courant number under the limit throughout. (With
-    the cap at 1.5x the limit it stopped at t = 0.453 s: one step's speed jumped to 7 m/s
-    from the ~1.8 m/s its dt was set for; BENCHMARKS.md.)"""
+def dt_beyond_courant_adaptive(long: bool) -> Setup:
+    """dt_beyond_courant's dt (1.5x the Courant limit against the Ritter speed, which
+    stops a fixed-step run) as the cap of adaptive steps (adaptive_courant 0.3): the run
+    must adapt instead of stopping, its Courant number under the limit throughout (a step
+    whose speeds jump past it within the step is taken again: Simulation._retry_dt)."""
     sim = _scene_sim("dam_break.py", resolution=20 if long else 10,
-                     courant=Numerics().courant_limit, adaptive_courant=0.3)
+                     courant=1.5 * Numerics().courant_limit, adaptive_courant=0.3)
     until = 1.0 if long else 0.4
 
     def judge(sim, record):
         c = max(s["courant"] for s in record.steps)
+        explicit = next(name for name in sim.kernels if name.startswith("explicit"))
+        retaken = sim.kernels[explicit] - len(record.steps)
         return [Criterion("max_courant", c, sim.numerics.courant_limit,
-                          note=f"{len(record.steps)} steps; the cap dt = {sim.dt:.3g} s")]
+                          note=f"{len(record.steps)} steps, {retaken} taken again; the cap "
+                               f"dt = {sim.dt:.3g} s")]
 
     return Setup(sim, sim.steps_until(until), until=until,
                  energy_floor=_fluid_mass(sim) * G * sim.spacing, judge=judge,
-                 notes="cap dt = 0.4 l0 / u_ref, adaptive_courant = 0.3")
+                 notes="cap dt = 0.6 l0 / u_ref, adaptive_courant = 0.3")
 
 
 def _viscous_pipe(fraction: float):
@@ -387,7 +388,7 @@ CASES = {
     "pipe_high_re": pipe_high_re,
     "dt_near_courant": dt_near_courant,
     "dt_beyond_courant": dt_beyond_courant,
-    "dt_at_courant_adaptive": dt_at_courant_adaptive,
+    "dt_beyond_courant_adaptive": dt_beyond_courant_adaptive,
     "dt_near_viscous": dt_near_viscous,
     "dt_beyond_viscous": dt_beyond_viscous,
     "overlapping_start": overlapping_start,

@@ -71,3 +71,19 @@ def test_an_adaptive_run_resumes_bitwise_identical(tmp_path):
     a, b = whole.state(), resumed.state()
     for key in ("position", "velocity", "pressure"):
         assert np.array_equal(a[key], b[key]), key
+
+
+def test_a_step_that_breaks_the_limit_is_taken_again_with_a_smaller_dt():
+    """A target 3% under the limit: within a step the collapse's speeds grow past the
+    limit now and then (13 times in 656 steps, measured); such a step is redone from its
+    start with the dt its own speeds call for, so the run never stops."""
+    sim = dam(adaptive_courant=0.058, courant_limit=0.06)
+    while sim.time < 0.3 - 1e-12:
+        last = sim.step(0.3)
+        assert last["courant"] <= 0.06
+    explicit = next(name for name in sim.kernels if name.startswith("explicit"))
+    assert sim.kernels[explicit] > sim.step_count   # some steps were taken twice
+    with pytest.raises(mps.SimulationError, match="Courant number"):
+        fixed = dam(courant_limit=0.06)             # without it the same limit stops the run
+        while fixed.time < 0.3 - 1e-12:
+            fixed.step()
