@@ -78,6 +78,7 @@ class Simulation:
         self.scene, self.dim, self.dt = scene, scene.dim, float(dt)
         self.step_dt = self.dt
         self._max_speed: float | None = None   # max|u| now, for the adaptive step
+        self.steps_retaken = 0                 # adaptive steps taken again (_retry_dt)
         self.spacing = scene.spacing
         self.lattice = LatticeConstants.of(self.dim, self.spacing, self.numerics)
         self.time, self.step_count = 0.0, 0
@@ -193,6 +194,7 @@ class Simulation:
                 break
             self.explicit.restore()
             self.neighbors.invalidate()
+            self.steps_retaken += 1
             dt = smaller
             iterations, residual = self._algorithm(dt)
         self.time += dt

@@ -202,11 +202,9 @@ def dt_beyond_courant_adaptive(long: bool) -> Setup:
 
     def judge(sim, record):
         c = max(s["courant"] for s in record.steps)
-        explicit = next(name for name in sim.kernels if name.startswith("explicit"))
-        retaken = sim.kernels[explicit] - len(record.steps)
         return [Criterion("max_courant", c, sim.numerics.courant_limit,
-                          note=f"{len(record.steps)} steps, {retaken} taken again; the cap "
-                               f"dt = {sim.dt:.3g} s")]
+                          note=f"{len(record.steps)} steps, {sim.steps_retaken} taken again; "
+                               f"the cap dt = {sim.dt:.3g} s")]
 
     return Setup(sim, sim.steps_until(until), until=until,
                  energy_floor=_fluid_mass(sim) * G * sim.spacing, judge=judge,

@@ -81,8 +81,9 @@ def test_a_step_that_breaks_the_limit_is_taken_again_with_a_smaller_dt():
     while sim.time < 0.3 - 1e-12:
         last = sim.step(0.3)
         assert last["courant"] <= 0.06
+    assert sim.steps_retaken > 0
     explicit = next(name for name in sim.kernels if name.startswith("explicit"))
-    assert sim.kernels[explicit] > sim.step_count   # some steps were taken twice
+    assert sim.kernels[explicit] == sim.step_count + sim.steps_retaken
     with pytest.raises(mps.SimulationError, match="Courant number"):
         fixed = dam(courant_limit=0.06)             # without it the same limit stops the run
         while fixed.time < 0.3 - 1e-12:
