@@ -230,9 +230,7 @@ def _continue(sim, out: Path, identity: dict, every, probe_steps) -> dict:
 def _done(sim, until: float, last_step: int) -> bool:
     """A fixed dt runs its steps_until count; an adaptive one runs until t = until (its
     steps are cut to end there and on the frames' times)."""
-    if sim.adaptive:
-        return sim.time >= until - 1e-9 * sim.dt
-    return sim.step_count >= last_step
+    return sim.reached(until) if sim.adaptive else sim.step_count >= last_step
 
 
 def run(sim, until: float, every: float | None = None, out=None, color: str = "speed",

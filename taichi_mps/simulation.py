@@ -77,7 +77,6 @@ class Simulation:
         # step_dt: the last step's own
         self.scene, self.dim, self.dt = scene, scene.dim, float(dt)
         self.step_dt = self.dt
-        self._max_speed: float | None = None   # max|u| now, for the adaptive step
         self.steps_retaken = 0                 # adaptive steps taken again (_retry_dt)
         self.spacing = scene.spacing
         self.lattice = LatticeConstants.of(self.dim, self.spacing, self.numerics)
@@ -246,11 +245,12 @@ class Simulation:
         target = self.numerics.adaptive_courant
         if not target > 0.0:
             return self.dt
-        if self._max_speed is None:   # the first step, or after a resume
+        speed = self.last.get("max_speed")   # the last step's max|u|
+        if speed is None:                     # the first step
             s = self.particles.to_numpy()
             fluid = s["kind"] == Kind.FLUID
-            self._max_speed = float(np.linalg.norm(s["velocity"][fluid], axis=1).max(initial=0.0))
-        dt = min(self.dt, target * self.spacing / max(self._max_speed, 1e-300))
+            speed = float(np.linalg.norm(s["velocity"][fluid], axis=1).max(initial=0.0))
+        dt = min(self.dt, target * self.spacing / max(speed, 1e-300))
         if until is not None and until - self.time < dt:
             dt = max(until - self.time, 1e-12 * self.dt)
         return dt
@@ -273,7 +273,6 @@ class Simulation:
 
     def _check(self, iterations: int, residual: float):
         max_speed, kinetic, bad, escaped, fluid = self.gradient.health.to_numpy()
-        self._max_speed = float(max_speed)
         courant = max_speed * self.step_dt / self.spacing
         self.last = {
             "t": self.time, "step": self.step_count, "dt": self.step_dt,
@@ -357,6 +356,10 @@ class Simulation:
     @property
     def adaptive(self) -> bool:
         return self.numerics.adaptive_courant > 0.0
+
+    def reached(self, until: float) -> bool:
+        """t = until, to the rounding of a sum of steps (where an adaptive run ends)."""
+        return self.time >= until - 1e-9 * self.dt
 
     def advance(self, steps: int) -> float:
         """Run ``steps`` steps without observers; returns wall seconds."""

@@ -138,7 +138,7 @@ class Runner:
         self.sample()
         k = 0
         try:
-            while (sim.time < setup.until - 1e-9 * sim.dt) if setup.until else k < setup.steps:
+            while not sim.reached(setup.until) if setup.until else k < setup.steps:
                 self.record.steps.append(dict(sim.step(setup.until)))
                 k += 1
                 if k % setup.sample_every == 0:

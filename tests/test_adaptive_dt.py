@@ -5,20 +5,10 @@ import csv
 
 import numpy as np
 import pytest
+from test_safety import DT as CAP  # the scene's dt: here the adaptive steps' cap
+from test_safety import dam  # a small water column collapsing under gravity
 
 import taichi_mps as mps
-
-L0, CAP = 0.01, 2e-3
-
-
-def dam(**numerics):
-    """A small water column collapsing under gravity (as in test_safety.py)."""
-    water = mps.Fluid("water", density=1000.0, kinematic_viscosity=1.0e-6)
-    scene = mps.Scene(dim=2, spacing=L0)
-    scene.tank((0.0, 0.0), (0.2, 0.15))
-    scene.block(water, (0.0, 0.0), (0.05, 0.1))
-    scene.gravity = (0.0, -9.81)
-    return mps.Simulation(scene, dt=CAP, **numerics)
 
 
 @pytest.mark.parametrize("settings, match", [
