@@ -234,8 +234,12 @@ def cmd_validate(args) -> int:
 def cmd_stress(args) -> int:
     from .stress_report import main as stress_main
 
+    _, numerics = parse_settings(args.set, {})
     try:
-        return stress_main(cases=args.cases, long=args.long, out=args.out)
+        if "dt" in numerics:
+            raise ValueError("stress --set takes numerics settings; each case sets its own dt")
+        Numerics().replace(**numerics)   # a bad value stops here, before any case is built
+        return stress_main(cases=args.cases, long=args.long, out=args.out, numerics=numerics)
     except ValueError as e:
         print(f"taichi-mps: {e}", file=sys.stderr)
         return 2
@@ -330,6 +334,8 @@ def build_parser() -> argparse.ArgumentParser:
     stress.add_argument("--long", action="store_true",
                         help="the long versions (minutes each; default: the short ones)")
     stress.add_argument("--out", default="renders/stress", help="results folder")
+    stress.add_argument("--set", action="append", metavar="KEY=VALUE",
+                        help="numerics setting for every case, over the case's own (repeatable)")
     stress.set_defaults(func=cmd_stress)
 
     study = sub.add_parser("study", help="accuracy against wall time: sweep the numerical knobs "

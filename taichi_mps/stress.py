@@ -227,13 +227,17 @@ class Result:
         return next(c for c in self.criteria if c.name == name)
 
 
-def run_case(name: str, long: bool = False) -> Result:
+def run_case(name: str, long: bool = False, **numerics) -> Result:
+    """Run one case; ``numerics`` override the settings of the case and its scene
+    (``taichi-mps stress --set``)."""
     from .stress_cases import CASES
 
     if name not in CASES:
         raise ValueError(f"stress case must be one of {sorted(CASES)}, got {name!r}")
     t0 = time.perf_counter()
-    setup = CASES[name](long)
+    setup = CASES[name](long, **numerics)
+    if numerics:
+        setup.notes = f"{setup.notes}; --set {numerics}" if setup.notes else f"--set {numerics}"
     if setup.sim is None:   # the case is the build itself (a dt beyond an up-front limit)
         message = str(setup.build_error or "")
         named = bool(setup.build_error) and all(w in message for w in setup.expect_error)

@@ -25,7 +25,7 @@ BUBBLE_SPACING = 1.0e-4
 BUBBLE_DT = 1.0e-5
 
 
-def _bubbles(centres, radius, width, gas_density=1.25, height=None):
+def _bubbles(centres, radius, width, gas_density=1.25, height=None, **numerics):
     """Bubbles of ``radius`` in a liquid column ``width`` wide, free surface on top."""
     l0 = BUBBLE_SPACING
     height = height or width
@@ -37,7 +37,7 @@ def _bubbles(centres, radius, width, gas_density=1.25, height=None):
     for c in centres:
         scene.bubble(gas, center=c, radius=radius)
     scene.gravity = (0.0, -G)
-    sim = mps.Simulation(scene, dt=BUBBLE_DT, source_term="mixed")
+    sim = mps.Simulation(scene, dt=BUBBLE_DT, **{"source_term": "mixed", **numerics})
     return sim, liquid
 
 
@@ -69,28 +69,28 @@ def _bubble_setup(sim, radius, count, steps, notes, pieces_end=None) -> Setup:
                  notes=notes)
 
 
-def bubble_ratio_1000(long: bool) -> Setup:
+def bubble_ratio_1000(long: bool, **numerics) -> Setup:
     """A rising bubble (R = 15 l0) with gas 1000x lighter than the liquid."""
     radius, width = 15 * BUBBLE_SPACING, 0.006
     sim, liquid = _bubbles([(0.5 * width, 0.0025)], radius, width,
-                           gas_density=LIQUID["density"] / 1000.0)
+                           gas_density=LIQUID["density"] / 1000.0, **numerics)
     return _bubble_setup(sim, radius, 1, 3000 if long else 100, "rho_l / rho_g = 1000, R = 15 l0")
 
 
-def bubble_near_wall(long: bool) -> Setup:
+def bubble_near_wall(long: bool, **numerics) -> Setup:
     """A rising bubble (R = 15 l0) two spacings from the left wall."""
     radius, width = 15 * BUBBLE_SPACING, 0.006
-    sim, _ = _bubbles([(radius + 2 * BUBBLE_SPACING, 0.0025)], radius, width)
+    sim, _ = _bubbles([(radius + 2 * BUBBLE_SPACING, 0.0025)], radius, width, **numerics)
     return _bubble_setup(sim, radius, 1, 3000 if long else 200, "gap 2 l0 to the wall, R = 15 l0")
 
 
-def bubbles_merging(long: bool) -> Setup:
+def bubbles_merging(long: bool, **numerics) -> Setup:
     """Two bubbles (R = 12 l0) side by side, one liquid row between them: the film must
     drain and the bubbles merge into one, keeping their volume."""
     radius, width = 12 * BUBBLE_SPACING, 0.007
     gap = 2 * BUBBLE_SPACING   # centre distance 2R + gap: one liquid site between
     x0 = 0.5 * width - radius - 0.5 * gap
-    sim, _ = _bubbles([(x0, 0.0025), (width - x0, 0.0025)], radius, width)
+    sim, _ = _bubbles([(x0, 0.0025), (width - x0, 0.0025)], radius, width, **numerics)
     return _bubble_setup(sim, radius, 2, 3000 if long else 150, "R = 12 l0, one row apart",
                          pieces_end=1)
 

@@ -3,7 +3,8 @@ two-fluid ones in stress_bubbles.py).
 
 ``long=False`` is the short version (tests/test_stress.py, seconds); ``long=True`` the
 one ``taichi-mps stress --long`` runs (minutes). Numerics are the project's defaults
-unless a case says otherwise (then its name says so: ``_mixed``, ``_no_surface``); the
+unless a case says otherwise (then its name says so: ``_mixed``, ``_no_surface``);
+``numerics`` (``taichi-mps stress --set``) override both, in every case alike. The
 two-fluid cases use the model where it currently works (nu_l = 1e-4 m^2/s, sigma = 0.01
 N/m, R >= 12 l0), so they can be rerun unchanged when the model changes.
 """
@@ -61,12 +62,12 @@ def _peaks(t, values, separation: float, count: int) -> list:
 
 
 # -- dam break: impact on the far wall and overturning -------------------------------------
-def dam_break(long: bool) -> Setup:
+def dam_break(long: bool, **numerics) -> Setup:
     """Koshizuka & Oka's column (a = 0.146 m) hits the far wall, runs up it and
     overturns. Impact pressure: probe on the far wall's inner face at y = 0.2 a."""
     a = 0.146
     resolution, until = (25, 2.0) if long else (10, 0.6)
-    sim = _scene_sim("dam_break.py", resolution=resolution)
+    sim = _scene_sim("dam_break.py", resolution=resolution, **numerics)
     probe = np.array([[4 * a, 0.2 * a]])
     scale = 1000.0 * G * 2 * a   # the column's hydrostatic floor pressure
 
@@ -130,14 +131,14 @@ def hydrostatic(long: bool, **numerics) -> Setup:
                  notes=f"l0 = {spacing} m, dt = {sim.dt:g} s")
 
 
-def hydrostatic_plain(long: bool) -> Setup:
+def hydrostatic_plain(long: bool, **numerics) -> Setup:
     """The still column with the plain pressure gradient (the scene's runs with the
     corrective matrix)."""
-    return hydrostatic(long, gradient_correction=False)
+    return hydrostatic(long, **{"gradient_correction": False, **numerics})
 
 
 # -- the pipe at higher Reynolds number ---------------------------------------------------------
-def pipe_high_re(long: bool) -> Setup:
+def pipe_high_re(long: bool, **numerics) -> Setup:
     """scenes/poiseuille.py at 4x the paper's pressure gradient: u_max = 1 m/s, Re = u_max h
     / nu = 20 (the paper's: 5). From rest the flow accelerates monotonically to the steady
     profile, so KE <= KE_steady = rho L h u_max^2 (4/15), here with 10% room: the MPS
@@ -145,7 +146,7 @@ def pipe_high_re(long: bool) -> Setup:
     the u_axis bound of 5% allows 10% in KE)."""
     gradient, height, nu, rho = 2000.0, 0.2, 1.0e-2, 1000.0   # Pa/m
     length, until = (2.0, 3.0) if long else (0.6, 0.15)
-    sim = _scene_sim("poiseuille.py", length=length, inlet_pressure=gradient * length)
+    sim = _scene_sim("poiseuille.py", length=length, inlet_pressure=gradient * length, **numerics)
     u_max = gradient * height**2 / (8 * rho * nu)
     ke_steady = rho * length * height * u_max**2 * 4.0 / 15.0
 
@@ -163,15 +164,17 @@ def pipe_high_re(long: bool) -> Setup:
 
 
 # -- time steps at and beyond the stability limits --------------------------------------------
-def _courant_dam(courant: float, long: bool):
-    """The dam break with dt = courant l0 / u_ref (u_ref = 2 sqrt(2 g a))."""
-    return _scene_sim("dam_break.py", resolution=20 if long else 10, courant=courant)
+def _courant_dam(fraction: float, long: bool, **numerics):
+    """The dam break with dt = fraction x the Courant limit x l0 / u_ref (u_ref = 2
+    sqrt(2 g a))."""
+    courant = fraction * Numerics().replace(**numerics).courant_limit
+    return _scene_sim("dam_break.py", resolution=20 if long else 10, courant=courant, **numerics)
 
 
-def dt_near_courant(long: bool) -> Setup:
+def dt_near_courant(long: bool, **numerics) -> Setup:
     """dt at 0.6 of the Courant limit against the Ritter speed bound: the run's own
     Courant number peaks at impact, at 0.26-0.30 (measured), under the 0.4 limit."""
-    sim = _courant_dam(0.6 * Numerics().courant_limit, long)
+    sim = _courant_dam(0.6, long, **numerics)
     until = 1.0 if long else 0.4
 
     def judge(sim, record):
@@ -183,21 +186,20 @@ def dt_near_courant(long: bool) -> Setup:
                  judge=judge, notes="dt = 0.24 l0 / u_ref")
 
 
-def dt_beyond_courant(long: bool) -> Setup:
+def dt_beyond_courant(long: bool, **numerics) -> Setup:
     """dt at 1.5x the Courant limit against the Ritter speed: the run must stop with a
     SimulationError naming the Courant limit (before any NaN or escape)."""
-    sim = _courant_dam(1.5 * Numerics().courant_limit, long)
+    sim = _courant_dam(1.5, long, **numerics)
     return Setup(sim, sim.steps_until(1.0), expect_error=("Courant", "exceeds the limit"),
                  notes="dt = 0.6 l0 / u_ref")
 
 
-def dt_beyond_courant_adaptive(long: bool) -> Setup:
+def dt_beyond_courant_adaptive(long: bool, **numerics) -> Setup:
     """dt_beyond_courant's dt (1.5x the Courant limit against the Ritter speed, which
     stops a fixed-step run) as the cap of adaptive steps (adaptive_courant 0.3): the run
     must adapt instead of stopping, its Courant number under the limit throughout (a step
     whose speeds jump past it within the step is taken again: Simulation._retry_dt)."""
-    sim = _scene_sim("dam_break.py", resolution=20 if long else 10,
-                     courant=1.5 * Numerics().courant_limit, adaptive_courant=0.3)
+    sim = _courant_dam(1.5, long, **{"adaptive_courant": 0.3, **numerics})
     until = 1.0 if long else 0.4
 
     def judge(sim, record):
@@ -211,27 +213,27 @@ def dt_beyond_courant_adaptive(long: bool) -> Setup:
                  notes="cap dt = 0.6 l0 / u_ref, adaptive_courant = 0.3")
 
 
-def _viscous_pipe(fraction: float):
+def _viscous_pipe(fraction: float, **numerics):
     """The paper's pipe (nu = 1e-2 m^2/s, Courant ~ 0.01) with dt a fraction of the
     viscous limit 0.2 l0^2 / nu = 8e-3 s: viscosity sets the step here."""
     spacing, nu = 0.02, 1.0e-2
-    dt = fraction * Numerics().viscous_limit * spacing**2 / nu
-    return _scene_sim("poiseuille.py", length=0.6, inlet_pressure=300.0, dt=dt)
+    dt = fraction * Numerics().replace(**numerics).viscous_limit * spacing**2 / nu
+    return _scene_sim("poiseuille.py", length=0.6, inlet_pressure=300.0, dt=dt, **numerics)
 
 
-def dt_near_viscous(long: bool) -> Setup:
+def dt_near_viscous(long: bool, **numerics) -> Setup:
     """The pipe at 0.95x the viscous limit must run within its steady-flow KE bound."""
-    sim = _viscous_pipe(0.95)
+    sim = _viscous_pipe(0.95, **numerics)
     until = 4.0 if long else 0.5
     ke_steady = 1000.0 * 0.6 * 0.2 * 0.25**2 * 4.0 / 15.0   # u_max = 0.25 m/s, as pipe_high_re
     return Setup(sim, sim.steps_until(until), sample_every=5, open_axes=(0,),
                  ke_limit=1.1 * ke_steady, notes=f"dt = 0.95 x viscous limit = {sim.dt:.3g} s")
 
 
-def dt_beyond_viscous(long: bool) -> Setup:
+def dt_beyond_viscous(long: bool, **numerics) -> Setup:
     """At 1.05x the viscous limit the Simulation must refuse to build, naming the limit."""
     try:
-        _viscous_pipe(1.05)
+        _viscous_pipe(1.05, **numerics)
     except ValueError as e:
         return Setup(None, 0, expect_error=("viscous limit",), build_error=e,
                      notes="dt = 1.05 x viscous limit")
@@ -275,25 +277,25 @@ def overlapping_start(long: bool, **numerics) -> Setup:
                  judge=judge, notes=f"{pairs} pairs at 0.5 l0")
 
 
-def overlapping_start_mixed(long: bool) -> Setup:
+def overlapping_start_mixed(long: bool, **numerics) -> Setup:
     """The same start with the Eq. (3) source, which corrects a density error gently."""
-    return overlapping_start(long, source_term="mixed")
+    return overlapping_start(long, **{"source_term": "mixed", **numerics})
 
 
-def overlapping_closer(long: bool) -> Setup:
+def overlapping_closer(long: bool, **numerics) -> Setup:
     """Pairs 0.2 l0 apart: the first PPE throws particles out at tens of m/s (measured);
     the run must stop at that step with an error that names the Courant limit."""
-    sim, pairs = _overlapping_block(0.2)
+    sim, pairs = _overlapping_block(0.2, **numerics)
     return Setup(sim, 100, expect_error=("Courant", "exceeds the limit"),
                  notes=f"{pairs} pairs at 0.2 l0")
 
 
-def thin_film(long: bool) -> Setup:
+def thin_film(long: bool, **numerics) -> Setup:
     """A film two particles thick on the floor of a wide tank: every particle is at the
     free surface. It must stay on the floor: not sink into the wall, not fly off."""
     spacing = 0.005
     scene = _tank(0.4, 0.05, 2 * spacing, spacing)
-    sim = mps.Simulation(scene, dt=5e-4)
+    sim = mps.Simulation(scene, dt=5e-4, **numerics)
     steps = 10000 if long else 600
 
     def judge(sim, record):
@@ -307,7 +309,7 @@ def thin_film(long: bool) -> Setup:
                  judge=judge, notes="2 rows, l0 = 5 mm")
 
 
-def single_particle(long: bool) -> Setup:
+def single_particle(long: bool, **numerics) -> Setup:
     """One fluid particle in an empty tank falls 7 l0 onto the floor. Free fall until
     it is within re of the floor, then the wall must stop it."""
     spacing = 0.01
@@ -316,7 +318,7 @@ def single_particle(long: bool) -> Setup:
     scene.tank((0.0, 0.0), (0.1, 0.1))
     scene.block(water, (0.04, 0.07), (0.05, 0.08))   # one site: (0.045, 0.075)
     scene.gravity = (0.0, -G)
-    sim = mps.Simulation(scene, dt=1e-3)
+    sim = mps.Simulation(scene, dt=1e-3, **numerics)
     y0 = 0.075
     steps = 3000 if long else 500
 
@@ -367,16 +369,16 @@ def full_tank(long: bool, **numerics) -> Setup:
                  notes=f"0.2 m box full, dt = 1e-3 s {numerics or ''}")
 
 
-def full_tank_no_surface(long: bool) -> Setup:
+def full_tank_no_surface(long: bool, **numerics) -> Setup:
     """The full tank with the numerics the Simulation's warning advises: no free-surface
     detection (a pipe's setting)."""
-    return full_tank(long, free_surface=False)
+    return full_tank(long, **{"free_surface": False, **numerics})
 
 
-def full_tank_arrangement(long: bool) -> Setup:
+def full_tank_arrangement(long: bool, **numerics) -> Setup:
     """The full tank with the other advice: free-surface detection with the arrangement
     test (pressure/poisson.py)."""
-    return full_tank(long, surface_asymmetry=0.5)
+    return full_tank(long, **{"surface_asymmetry": 0.5, **numerics})
 
 
 CASES = {

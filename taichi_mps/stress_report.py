@@ -119,7 +119,7 @@ def write_case_files(result, out: Path) -> None:
         save_png(out / name, image)
 
 
-def main(cases=None, long: bool = False, out="renders/stress") -> int:
+def main(cases=None, long: bool = False, out="renders/stress", numerics=None) -> int:
     from .stress import Criterion, Result, run_case
     from .stress_cases import CASES
 
@@ -133,7 +133,7 @@ def main(cases=None, long: bool = False, out="renders/stress") -> int:
         print(f"-- {name} ({'long' if long else 'short'}) ...", flush=True)
         t0 = time.perf_counter()
         try:
-            result = run_case(name, long)
+            result = run_case(name, long, **(numerics or {}))
         except KeyboardInterrupt:
             print("interrupted; results so far are in", out)
             break

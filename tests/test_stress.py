@@ -94,3 +94,21 @@ def test_a_full_tank_with_the_number_density_alone_warns():
 def test_unknown_case_is_rejected():
     with pytest.raises(ValueError, match="stress case"):
         stress.run_case("no_such_case")
+
+
+@pytest.mark.parametrize("case", ["thin_film", "overlapping_start_mixed", "dt_near_courant",
+                                  "bubble_near_wall"])
+def test_numerics_set_for_the_run_reach_every_kind_of_case(case):
+    """``taichi-mps stress --set``: a numerics setting overrides the case's own (the
+    ``_mixed`` case's source) and its scene's (the dam break's), in built and scene cases
+    and the two-fluid ones alike."""
+    setup = CASES[case](False, source_term="divergence", tolerance=3e-5)
+    assert (setup.sim.numerics.source_term, setup.sim.numerics.tolerance) == ("divergence", 3e-5)
+
+
+def test_stress_command_rejects_a_bad_setting_before_running(capsys):
+    from taichi_mps.cli import main
+
+    assert main(["stress", "thin_film", "--set", "relaxation=5"]) == 2
+    assert "relaxation must be a number in [0.01, 1.0]" in capsys.readouterr().err
+    assert main(["stress", "thin_film", "--set", "dt=1e-3"]) == 2
