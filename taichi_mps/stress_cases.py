@@ -290,13 +290,14 @@ def overlapping_closer(long: bool, **numerics) -> Setup:
                  notes=f"{pairs} pairs at 0.2 l0")
 
 
-def thin_film(long: bool, **numerics) -> Setup:
+def thin_film(long: bool, dt: float = 5e-4, **numerics) -> Setup:
     """A film two particles thick on the floor of a wide tank: every particle is at the
-    free surface. It must stay on the floor: not sink into the wall, not fly off."""
+    free surface. It must stay on the floor: not sink into the wall, not fly off. (``dt``:
+    for benchmarks/source_terms.py, which runs it at smaller steps to the same times.)"""
     spacing = 0.005
     scene = _tank(0.4, 0.05, 2 * spacing, spacing)
-    sim = mps.Simulation(scene, dt=5e-4, **numerics)
-    steps = 10000 if long else 600
+    sim = mps.Simulation(scene, dt=dt, **numerics)
+    steps = round((5.0 if long else 0.3) / dt)
 
     def judge(sim, record):
         state = record.last_state
@@ -305,8 +306,9 @@ def thin_film(long: bool, **numerics) -> Setup:
         return [Criterion("film_top", top / spacing, 3.0, note="highest particle at the end / l0 "
                           "(starts at 1.5)")]
 
-    return Setup(sim, steps, sample_every=20, energy_floor=0.01 * _fluid_mass(sim) * G * spacing,
-                 judge=judge, notes="2 rows, l0 = 5 mm")
+    return Setup(sim, steps, sample_every=round(0.01 / dt),
+                 energy_floor=0.01 * _fluid_mass(sim) * G * spacing, judge=judge,
+                 notes=f"2 rows, l0 = 5 mm, dt = {dt:g} s")
 
 
 def single_particle(long: bool, **numerics) -> Setup:
