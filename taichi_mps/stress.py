@@ -67,6 +67,8 @@ class Setup:
     energy_floor: float | None = None  # J (per m of depth in 2D): room on top of the released PE
     ke_limit: float | None = None    # a fixed KE bound instead of the released PE
     expect_error: tuple = ()         # words the error must contain (a run beyond a limit)
+    may_complete: bool = False       # with expect_error: a run that ends without an error
+    #                                  is judged as any other (numerics that avoid the failure)
     build_error: Exception | None = None
     sampler: object = None           # f(sim, state, record): the case's own numbers
     judge: object = None             # f(sim, record) -> [Criterion]: the case's own criteria
@@ -244,17 +246,18 @@ def run_case(name: str, long: bool = False, **numerics) -> Result:
         crit = [Criterion("stops_naming_limit", 1.0 if named else 0.0, 1.0, at_least=True,
                           note=message)]
         return Result(name, long, 0, 0.0, time.perf_counter() - t0, crit, message, setup.notes)
-    if not setup.expect_error and setup.ke_limit is None and not (setup.energy_floor or 0) > 0:
+    judged = not setup.expect_error or setup.may_complete
+    if judged and setup.ke_limit is None and not (setup.energy_floor or 0) > 0:
         raise ValueError(f"stress case {name!r} states no energy bound (ke_limit or energy_floor > 0)")
     record = Runner(setup).run()
     sim = setup.sim
-    if setup.expect_error:
+    if setup.expect_error and (record.error or not setup.may_complete):
         named = bool(record.error) and all(w in record.error for w in setup.expect_error)
         crit = [Criterion("stops_naming_limit", 1.0 if named else 0.0, 1.0, at_least=True,
                           note=record.error or "no error")]
     else:
         crit = standard_criteria(setup, record, sim)
-    if setup.judge is not None:
-        crit += setup.judge(sim, record)
+        if setup.judge is not None:
+            crit += setup.judge(sim, record)
     return Result(name, long, len(record.steps), simulated_time(record), time.perf_counter() - t0, crit,
                   record.error, setup.notes, record, sim)

@@ -258,11 +258,8 @@ def _overlapping_block(distance: float, **numerics):
     return sim, len(moved)
 
 
-def overlapping_start(long: bool, **numerics) -> Setup:
-    """Pairs 0.5 l0 apart (the collision distance) at the start: the collision model and
-    the PPE must separate them without an explosion. Energy floor: the block lifted by
-    one spacing (M g l0)."""
-    sim, pairs = _overlapping_block(0.5, **numerics)
+def _overlapping_setup(distance: float, long: bool, **numerics) -> Setup:
+    sim, pairs = _overlapping_block(distance, **numerics)
 
     def judge(sim, record):
         from scipy.spatial import cKDTree
@@ -274,7 +271,14 @@ def overlapping_start(long: bool, **numerics) -> Setup:
                           at_least=True, note="closest fluid pair at the end / l0")]
 
     return Setup(sim, 4000 if long else 400, energy_floor=_fluid_mass(sim) * G * sim.spacing,
-                 judge=judge, notes=f"{pairs} pairs at 0.5 l0")
+                 judge=judge, notes=f"{pairs} pairs at {distance} l0")
+
+
+def overlapping_start(long: bool, **numerics) -> Setup:
+    """Pairs 0.5 l0 apart (the collision distance) at the start: the collision model and
+    the PPE must separate them without an explosion. Energy floor: the block lifted by
+    one spacing (M g l0)."""
+    return _overlapping_setup(0.5, long, **numerics)
 
 
 def overlapping_start_mixed(long: bool, **numerics) -> Setup:
@@ -283,11 +287,13 @@ def overlapping_start_mixed(long: bool, **numerics) -> Setup:
 
 
 def overlapping_closer(long: bool, **numerics) -> Setup:
-    """Pairs 0.2 l0 apart: the first PPE throws particles out at tens of m/s (measured);
-    the run must stop at that step with an error that names the Courant limit."""
-    sim, pairs = _overlapping_block(0.2, **numerics)
-    return Setup(sim, 100, expect_error=("Courant", "exceeds the limit"),
-                 notes=f"{pairs} pairs at 0.2 l0")
+    """Pairs 0.2 l0 apart: with the default Eq. (4) source the first PPE throws particles
+    out at tens of m/s (measured); the run must stop at that step with an error that
+    names the Courant limit. Numerics that separate the pairs without an explosion (the
+    divergence source, BENCHMARKS.md) are judged as overlapping_start instead."""
+    setup = _overlapping_setup(0.2, long, **numerics)
+    setup.expect_error, setup.may_complete = ("Courant", "exceeds the limit"), True
+    return setup
 
 
 def thin_film(long: bool, dt: float = 5e-4, **numerics) -> Setup:

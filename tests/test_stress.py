@@ -112,3 +112,13 @@ def test_stress_command_rejects_a_bad_setting_before_running(capsys):
     assert main(["stress", "thin_film", "--set", "relaxation=5"]) == 2
     assert "relaxation must be a number in [0.01, 1.0]" in capsys.readouterr().err
     assert main(["stress", "thin_film", "--set", "dt=1e-3"]) == 2
+
+
+def test_a_start_that_does_not_explode_is_judged_as_any_run():
+    """overlapping_closer expects the Eq. (4) explosion to stop naming the Courant limit;
+    a source that separates the pairs without one gets the usual criteria instead."""
+    result = stress.run_case("overlapping_closer", source_term="divergence")
+    assert not result.error and result.steps == 400
+    names = [c.name for c in result.criteria]
+    assert "stops_naming_limit" not in names
+    assert {"energy_excess", "min_distance_end", "through_wall"} <= set(names)
