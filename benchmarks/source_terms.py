@@ -4,8 +4,8 @@ to the same time: Eq. (4)'s density term corrects a fraction of the density erro
 step, so the velocity it leaves, ~ relaxation x (n* - n0)/n0 x l0 / dt, grows as dt
 shrinks; Eq. (3)'s and the divergence form's do not. Prints the stress criterion
 energy_excess (max (KE + PE - PE0) over the floor 1% M g l0; <= 1 passes) and the
-kinetic energy at the end, in the same units (BENCHMARKS.md "Source terms on the hard
-cases").
+kinetic energy at the end, in the same units (BENCHMARKS.md "The PPE source term on
+the awkward starts").
 
     python benchmarks/source_terms.py [--until 1.0]
 """
