@@ -78,10 +78,12 @@ def bubble_ratio_1000(long: bool, **numerics) -> Setup:
 
 
 def bubble_near_wall(long: bool, **numerics) -> Setup:
-    """A rising bubble (R = 15 l0) two spacings from the left wall."""
+    """A rising bubble (R = 15 l0) two spacings from the left wall. The short version
+    runs 800 steps: when a wall entered the gas's PPE at the liquid's pressure level, the
+    first gas particle left through the film at step 650 (pressure/two_fluid.py)."""
     radius, width = 15 * BUBBLE_SPACING, 0.006
     sim, _ = _bubbles([(radius + 2 * BUBBLE_SPACING, 0.0025)], radius, width, **numerics)
-    return _bubble_setup(sim, radius, 1, 3000 if long else 200, "gap 2 l0 to the wall, R = 15 l0")
+    return _bubble_setup(sim, radius, 1, 3000 if long else 800, "gap 2 l0 to the wall, R = 15 l0")
 
 
 def bubbles_merging(long: bool, **numerics) -> Setup:

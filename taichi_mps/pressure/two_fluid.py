@@ -62,6 +62,16 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   into the first wall row at 0.12-0.18 m/s, within 0.3 Pa of the wall rows round it,
   and past it at step 1459; with walls as wall sites it stays out over the 3000 steps
   (BENCHMARKS.md).
+- *Walls in the gas's PPE*: zero normal gradient, as in its pressure gradient (the
+  wall site above): a gas row leaves its wall columns out, as it leaves the liquid out.
+  The walls within re_laplacian of gas are still rows of the gas solve. Those rows hold
+  liquid columns too, so a wall across a liquid film from the gas came out at the
+  liquid's pressure level. Before, a gas row took that wall's pressure in its Laplacian.
+  In the stress case bubble_near_wall (2 l0 of liquid between bubble and wall) that put
+  the rim's gas 0.01-0.35 Pa below the bubble's (8.2-9.9 Pa), so the bubble pushed the
+  rim out through the film. The first particle left at step 650; by step 3000 there
+  were 5 pieces. With the walls left out it stays one piece over the 3000 steps
+  (BENCHMARKS.md).
 - *Interface liquid particles* (gas within re_laplacian) are never free-surface
   particles: a low n* there is a gap in the gas, and p = 0 imposed there drew the
   liquid into the top of a rising bubble as a jet.
@@ -548,8 +558,11 @@ class TwoFluidCoupling:
         """Weight factor of a gas-liquid pair in the Laplacian and the gradient of fluid
         particle i: 2 rho_i / (rho_i + rho_j) for the liquid (the density-weighted
         pressure between the pair), 0 for the gas (the paper's sum over its own fluid,
-        N_xi); 1 for every other pair."""
+        N_xi); 0 too for a gas particle and a wall (a wall is a wall site to the gas,
+        see "walls in the gas's PPE" in the docstring); 1 for every other pair."""
         f = 1.0
+        if self.is_gas(i) and self.p.kind[j] == Kind.WALL:
+            f = 0.0
         if self.is_foreign(i, j):
             if self.phase[i] == self.gas:
                 f = 0.0
