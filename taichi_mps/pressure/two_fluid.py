@@ -4,11 +4,11 @@ Two pressure solves per step, gas first, then liquid, on the one assembled syste
 (pressure/poisson.py assembles every row once; :meth:`TwoFluidCoupling.select` picks the
 unknowns of each solve):
 
-1. **Gas solve.** Unknowns: the gas particles and the walls within re_laplacian of gas,
-   with the gas's density and compressibility in their rows. For the gas the liquid
-   acts like a wall: it counts in the number density, and its pressure does not enter
-   the gas's Laplacian or pressure gradient (the paper's sums over N_xi, its own fluid).
-2. **Liquid solve.** Unknowns: the liquid and the other walls, plus one per piece of
+1. **Gas solve.** Unknowns: the gas particles, with the gas's density and
+   compressibility in their rows. For the gas the liquid acts like a wall, and a wall
+   like a wall: both count in the number density, and neither's pressure enters the
+   gas's Laplacian or pressure gradient (the paper's sums over N_xi, its own fluid).
+2. **Liquid solve.** Unknowns: the liquid and the walls, plus one per piece of
    gas (a bubble), its pressure *level* L_k: the gas particles are Dirichlet columns of
    the liquid rows at p_gas-solve + L_k. L_k is fixed by the piece's volume: its row says
    that the pressure flux the liquid rows receive from the piece balances its compression
@@ -62,16 +62,17 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   into the first wall row at 0.12-0.18 m/s, within 0.3 Pa of the wall rows round it,
   and past it at step 1459; with walls as wall sites it stays out over the 3000 steps
   (BENCHMARKS.md).
-- *Walls in the gas's PPE*: zero normal gradient, as in its pressure gradient (the
-  wall site above): a gas row leaves its wall columns out, as it leaves the liquid out.
-  The walls within re_laplacian of gas are still rows of the gas solve. Those rows hold
-  liquid columns too, so a wall across a liquid film from the gas came out at the
-  liquid's pressure level. Before, a gas row took that wall's pressure in its Laplacian.
-  In the stress case bubble_near_wall (2 l0 of liquid between bubble and wall) that put
-  the rim's gas 0.01-0.35 Pa below the bubble's (8.2-9.9 Pa), so the bubble pushed the
-  rim out through the film. The first particle left at step 650; by step 3000 there
-  were 5 pieces. With the walls left out it stays one piece over the 3000 steps
-  (BENCHMARKS.md).
+- *Walls in the PPE*: to the gas, zero normal gradient, as in its pressure gradient
+  (the wall site above). A gas row leaves its wall columns out, as it leaves the liquid
+  out. A wall row is a row of the liquid solve and leaves its gas columns out, which
+  keeps the matrix symmetric. Until the eleventh session the walls within re_laplacian
+  of gas were rows of the gas solve. Their rows held liquid columns too, so a wall across
+  a liquid film from the gas came out at the liquid's pressure level, and the gas rows
+  took it into their Laplacian. In the stress case bubble_near_wall (2 l0 of liquid
+  between bubble and wall) that put the rim's gas 0.01-0.35 Pa below the bubble's
+  (8.2-9.9 Pa), so the bubble pushed the rim out through the film. The first particle
+  left at step 650; by step 3000 there were 5 pieces. Now the bubble stays one piece
+  over the 3000 steps (BENCHMARKS.md).
 - *Interface liquid particles* (gas within re_laplacian) are never free-surface
   particles: a low n* there is a gap in the gas, and p = 0 imposed there drew the
   liquid into the top of a rising bubble as a jet.
@@ -82,8 +83,7 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   sigma kappa_i, in its PPE row and its pressure gradient (:meth:`seen_pressure`).
 - *Pieces*: the gas is labelled into pieces every step, before the gas solve
   (union-find, serial): gas particles within re_n of each other (the gas around a
-  particle, as the lone test below counts it) are one piece; a wall row of the gas
-  solve joins the piece of its nearest gas particle. Each piece has its own level and
+  particle, as the lone test below counts it) are one piece. Each piece has its own level and
   its own gas solve: the gas solve's links between two pieces are cut, and in the
   pressure gradient a gas particle of another piece is a wall site to a gas particle,
   as the liquid between them is. Why: with the pieces as the blocks of the gas solve's
@@ -347,8 +347,8 @@ class TwoFluidCoupling:
         compressibility in their rows. Returns (rho, kappa) of its row."""
         self.same_fluid_density[i] = same_density
         self.gas_around[i] = gas_around
-        self.touches_gas[i] = ti.cast(touches_gas, ti.i8)
-        in_gas = self.is_gas(i) or (self.p.kind[i] == Kind.WALL and touches_gas)
+        self.touches_gas[i] = ti.cast(touches_gas and self.p.kind[i] == Kind.FLUID, ti.i8)
+        in_gas = self.is_gas(i)
         self.solve_of[i] = ti.cast(GAS_SOLVE if in_gas else LIQUID_SOLVE, ti.i8)
         rho, kappa = self.phase_density(i), self.liquid_compressibility
         if in_gas:
@@ -468,30 +468,18 @@ class TwoFluidCoupling:
                                     unmet = 0
 
     @ti.func
-    def _nearest_gas(self, i, j, rij, r, best: ti.template()):
-        if r < best[0] and self.in_level(j) and self.p.kind[j] == Kind.FLUID:
-            best = ti.Vector([r, ti.cast(j, REAL)])
-
-    @ti.func
     def find_pieces(self):
         """Label the pieces of gas (serial): gas particles within re_n of each other are one
-        piece, a wall row of the gas solve joins the piece of its nearest gas particle.
-        Each piece gets its own pressure level, fixed by its own volume, and its own gas
+        piece. Each piece gets its own pressure level, fixed by its own volume, and its own gas
         solve: the gas solve's links between pieces are cut (:meth:`linked`)."""
         n = self.p.count[None]
         for i in range(n):
             self.parent[i] = i
             self.piece[i] = -1
-        for i in range(n):   # the gas rows first, so walls and liquid rows see their pieces
-            if self.in_level(i) and self.p.kind[i] == Kind.FLUID:
+        for i in range(n):   # the gas rows first, so the liquid rows see their pieces
+            if self.in_level(i):
                 met = ti.Vector([-1] * LEVEL_SLOTS)
                 self.nb.for_each(i, self.re_n, self._join, met)
-        for i in range(n):
-            if self.in_level(i) and self.p.kind[i] == Kind.WALL:
-                best = ti.Vector([2.0 * self.re_lap, -1.0])
-                self.nb.for_each(i, self.re_lap, self._nearest_gas, best)
-                if best[1] >= 0.0:
-                    self._union(i, ti.cast(best[1], ti.i32))
         for i in range(n):   # liquid rows with gas columns only: the cost stays O(interface)
             if self.candidate[i] == 1 and not self.in_level(i) and self.touches_gas[i] == 1:
                 met = ti.Vector([-1] * LEVEL_SLOTS)
@@ -558,10 +546,11 @@ class TwoFluidCoupling:
         """Weight factor of a gas-liquid pair in the Laplacian and the gradient of fluid
         particle i: 2 rho_i / (rho_i + rho_j) for the liquid (the density-weighted
         pressure between the pair), 0 for the gas (the paper's sum over its own fluid,
-        N_xi); 0 too for a gas particle and a wall (a wall is a wall site to the gas,
-        see "walls in the gas's PPE" in the docstring); 1 for every other pair."""
+        N_xi); 0 too between a gas particle and a wall, either way (see "walls in the PPE"
+        in the docstring); 1 for every other pair."""
         f = 1.0
-        if self.is_gas(i) and self.p.kind[j] == Kind.WALL:
+        if (self.is_gas(i) and self.p.kind[j] == Kind.WALL) \
+                or (self.p.kind[i] == Kind.WALL and self.is_gas(j)):
             f = 0.0
         if self.is_foreign(i, j):
             if self.phase[i] == self.gas:
