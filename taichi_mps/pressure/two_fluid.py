@@ -83,8 +83,8 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   sigma kappa_i, in its PPE row and its pressure gradient (:meth:`seen_pressure`).
 - *Pieces*: the gas is labelled into pieces every step, before the gas solve
   (union-find, serial): gas particles within re_n of each other (the gas around a
-  particle, as the lone test below counts it) are one piece. Each piece has its own level and
-  its own gas solve: the gas solve's links between two pieces are cut, and in the
+  particle, as the lone test below counts it) are one piece. Each piece has its own
+  level and its own gas solve: the gas solve's links between two pieces are cut, and in the
   pressure gradient a gas particle of another piece is a wall site to a gas particle,
   as the liquid between them is. Why: with the pieces as the blocks of the gas solve's
   matrix (rows within re_laplacian), a pocket of 4 gas particles 3.07 l0 from its bubble
@@ -342,9 +342,9 @@ class TwoFluidCoupling:
 
     @ti.func
     def classify(self, i, same_density, touches_gas, gas_around):
-        """Store n~_i and decide which solve particle i belongs to: the gas and the walls
-        within re_laplacian of gas are solved with the gas, with the gas's density and
-        compressibility in their rows. Returns (rho, kappa) of its row."""
+        """Store n~_i and decide which solve particle i belongs to: the gas is solved with
+        the gas's density and compressibility in its rows, the liquid and the walls with
+        the liquid's. Returns (rho, kappa) of its row."""
         self.same_fluid_density[i] = same_density
         self.gas_around[i] = gas_around
         self.touches_gas[i] = ti.cast(touches_gas and self.p.kind[i] == Kind.FLUID, ti.i8)
@@ -470,8 +470,8 @@ class TwoFluidCoupling:
     @ti.func
     def find_pieces(self):
         """Label the pieces of gas (serial): gas particles within re_n of each other are one
-        piece. Each piece gets its own pressure level, fixed by its own volume, and its own gas
-        solve: the gas solve's links between pieces are cut (:meth:`linked`)."""
+        piece. Each piece gets its own pressure level, fixed by its own volume, and its own
+        gas solve: the gas solve's links between pieces are cut (:meth:`linked`)."""
         n = self.p.count[None]
         for i in range(n):
             self.parent[i] = i
