@@ -67,6 +67,19 @@ def channel_walls(counts: np.ndarray, lo: np.ndarray, spacing: float, extension:
     return lo + (grid[keep] + 0.5) * spacing, layer[keep]
 
 
+def wall_rows(lo, counts, spacing: float, open_axes=()) -> list[tuple[int, float, float]]:
+    """The container's first wall rows (layer 1, half a spacing outside its inner faces),
+    one per face: (normal axis, the row's coordinate on it, the inward sign). A pipe's
+    flow axis (``open_axes``) has none."""
+    rows = []
+    for a in range(len(counts)):
+        if a in open_axes:
+            continue
+        rows.append((a, float(lo[a]) - 0.5 * spacing, 1.0))
+        rows.append((a, float(lo[a]) + (int(counts[a]) + 0.5) * spacing, -1.0))
+    return rows
+
+
 def box_sites(counts: np.ndarray, lo: np.ndarray, spacing: float, box_lo, box_hi):
     """Interior lattice sites (indices) whose centres lie strictly inside [box_lo, box_hi]."""
     box_lo, box_hi = np.asarray(box_lo, float), np.asarray(box_hi, float)

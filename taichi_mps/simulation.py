@@ -33,6 +33,7 @@ from .effects.surface_tension import SurfaceTension
 from .effects.viscosity import Viscosity
 from .effects.walls import VirtualWall
 from .explicit import ExplicitStage
+from .geometry import wall_rows
 from .neighbors import NeighborList, NeighborOverflow
 from .numerics import LatticeConstants, Numerics, check_capillary_time_step, check_time_step
 from .particles import Kind, ParticleSet
@@ -124,9 +125,9 @@ class Simulation:
         )
 
         # The pipeline: only what the scene calls for.
+        container = scene.tank_geometry or scene.pipe_geometry   # it holds every wall
         walls = None
         if VirtualWall.wanted(scene):
-            container = scene.tank_geometry or scene.pipe_geometry
             walls = VirtualWall(self.dim, self.spacing, container, scene.pipe_geometry is not None,
                                 PIPE_EXTENSION, self.numerics.re_max * self.spacing)
         coupling = None
@@ -153,7 +154,10 @@ class Simulation:
         self.explicit = ExplicitStage(self.particles, self.neighbors, explicit_effects)
         self.collision = None
         if Collision.wanted(self.numerics):
-            self.collision = Collision(self.particles, self.neighbors, self.numerics, self.spacing)
+            rows = wall_rows(container.lo, container.counts, self.spacing,
+                             open_axes=(0,) if scene.pipe_geometry is not None else ())
+            self.collision = Collision(self.particles, self.neighbors, self.numerics,
+                                       self.spacing, rows)
         self.poisson = PressurePoisson(self.particles, self.neighbors, self.lattice, self.numerics,
                                        walls, coupling, open_ends=open_ends)
         self.gradient = PressureGradient(

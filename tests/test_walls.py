@@ -53,6 +53,34 @@ def test_both_wall_models_hold_a_resting_column(wall_layers):
     assert last["max_speed"] < 0.05 * np.sqrt(9.81 * 0.1)
 
 
+@pytest.mark.parametrize("wall_layers", [1, 4])
+def test_a_particle_aimed_between_two_wall_particles_bounces(wall_layers):
+    """The collision model's wall is the plane of the first wall row: a particle at the
+    centre of the gap between two wall particles is never within 0.5 l0 of either, and
+    with the textbook's wall-particle pairs the 4-layer wall let it through (its lowest
+    centre 0.98 l0 below the inner face, past the first row at 0.5 l0), and the 1-layer
+    wall let it come to 0.26 l0 of the row."""
+    spacing = 0.01
+    scene = mps.Scene(dim=2, spacing=spacing)
+    scene.tank((0.0, 0.0), (0.1, 0.1), wall_layers=wall_layers)
+    scene.block(mps.Fluid("water", density=1000.0, kinematic_viscosity=1e-6),
+                (0.04, 0.02), (0.05, 0.03))          # one site, (0.045, 0.025)
+    sim = mps.Simulation(scene, dt=1e-3)
+    s = sim.particles.to_numpy()
+    i = int(np.flatnonzero(s["kind"] == Kind.FLUID)[0])
+    s["position"][i] = (0.05, 0.025)   # over the gap between the floor's x = 0.045 and 0.055
+    s["velocity"][i] = (0.0, -3.0)     # Courant 0.3
+    sim.particles.position.from_numpy(s["position"])
+    sim.particles.velocity.from_numpy(s["velocity"])
+    sim.neighbors.invalidate()
+    lowest = np.inf
+    for _ in range(30):
+        sim.step()
+        lowest = min(lowest, float(sim.particles.position.to_numpy()[i, 1]))
+    assert lowest > 0.0    # within the inner face: the collision distance (0.5 l0) off the row
+    assert sim.particles.velocity.to_numpy()[i, 1] > 0.0   # bounced
+
+
 def test_wall_layers_must_be_one_or_four():
     scene = mps.Scene(dim=2, spacing=0.01)
     with pytest.raises(ValueError, match="wall_layers"):

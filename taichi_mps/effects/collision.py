@@ -4,10 +4,18 @@ still approaching gets an inelastic impulse with restitution e along the line of
 centres. It stops the unphysical interpenetration that otherwise appears at impacts
 (a dam-break surge hitting a wall), before the PPE sees the pair.
 
-Fluid pairs exchange momentum (equal mass split by density); walls are fixed, so a
-fluid particle bounces off a wall particle as off an infinite mass. Each particle
-gathers its own impulse from the predicted velocities u*, so the result does not
-depend on the order of the pairs.
+Fluid pairs exchange momentum (equal mass split by density). A wall is the plane of
+its first row of wall particles, fixed: a fluid particle closer to it than the
+collision distance and still approaching bounces off it as off an infinite mass (its
+normal velocity -> -e times itself). Why the plane and not the wall particles, as in
+the textbook code: two wall particles l0 apart leave a gap through which a particle
+at its centre is never closer than 0.5 l0 to either, and the line of centres there
+runs along the wall, so the pair impulse has no normal part. A splash particle hitting
+a dam-break tank's side at 2.6 m/s went through that gap at 0.53 l0 from both wall
+particles (the stress case dt_beyond_courant_adaptive --long, BENCHMARKS.md).
+
+Each particle gathers its own impulse from the predicted velocities u*, so the result
+does not depend on the order of the pairs.
 """
 
 import taichi as ti
@@ -20,10 +28,13 @@ from ..runtime import REAL, serial_light_loops
 class Collision:
     name = "collision"
 
-    def __init__(self, particles, neighbors, numerics, spacing):
+    def __init__(self, particles, neighbors, numerics, spacing, wall_rows=()):
+        """``wall_rows``: (normal axis, row coordinate, inward sign) per wall face
+        (geometry.wall_rows)."""
         self.p, self.nb = particles, neighbors
         self.distance = numerics.collision_distance * spacing
         self.restitution = numerics.restitution
+        self.wall_rows = tuple(wall_rows)
         self.impulse = ti.Vector.field(particles.dim, REAL, particles.capacity)
 
     @staticmethod
@@ -32,15 +43,23 @@ class Collision:
 
     @ti.func
     def _pair(self, i, j, rij, r, acc: ti.template()):
-        kind_j = self.p.kind[j]
-        if kind_j == Kind.FLUID or kind_j == Kind.WALL or kind_j == Kind.DUMMY:
+        if self.p.kind[j] == Kind.FLUID:
             e = rij / r
             approach = (self.p.velocity[i] - self.p.velocity[j]).dot(e)
             if approach > 0.0:
-                share = 1.0  # fixed wall: the fluid particle takes the whole impulse
-                if kind_j == Kind.FLUID:
-                    share = self.p.density[j] / (self.p.density[i] + self.p.density[j])
+                share = self.p.density[j] / (self.p.density[i] + self.p.density[j])
                 acc -= (1.0 + self.restitution) * share * approach * e
+
+    @ti.func
+    def _wall_impulse(self, i):
+        du = ti.Vector.zero(REAL, self.p.dim)
+        for f in ti.static(range(len(self.wall_rows))):
+            a, row, inward = ti.static(self.wall_rows[f])
+            height = (self.p.position[i][a] - row) * inward   # above the wall's first row
+            normal_velocity = self.p.velocity[i][a] * inward
+            if height < self.distance and normal_velocity < 0.0:
+                du[a] -= (1.0 + self.restitution) * normal_velocity * inward
+        return du
 
     @ti.kernel
     def apply(self, dt: REAL):
@@ -48,7 +67,7 @@ class Collision:
         for i in range(p.count[None]):
             self.impulse[i] = ti.Vector.zero(REAL, p.dim)
             if p.kind[i] == Kind.FLUID:
-                du = ti.Vector.zero(REAL, p.dim)
+                du = self._wall_impulse(i)
                 self.nb.for_each(i, self.distance, self._pair, du)
                 self.impulse[i] = du
         ti.loop_config(serialize=ti.static(serial_light_loops()))

@@ -28,7 +28,7 @@ import math
 
 import taichi as ti
 
-from ..geometry import FULL_DEPTH
+from ..geometry import FULL_DEPTH, wall_rows
 from ..runtime import REAL
 
 
@@ -44,9 +44,7 @@ class VirtualWall:
         self.lo = [float(v) for v in lo]
         # Per face: normal axis, layer-1 row coordinate, inward sign, tangential site ranges.
         self.faces = []
-        for a in range(dim):
-            if is_pipe and a == 0:
-                continue  # the pipe's ends are open (inlet / outlet)
+        for a, row, inward in wall_rows(lo, counts, spacing, open_axes=(0,) if is_pipe else ()):
             ranges = []
             for b in range(dim):
                 if b == a:
@@ -57,9 +55,7 @@ class VirtualWall:
                     ranges.append((-1, int(counts[b]) + 1))
                 else:
                     ranges.append((-FULL_DEPTH, int(counts[b]) + FULL_DEPTH))
-            self.faces.append((a, float(lo[a]) - 0.5 * spacing, 1.0, ranges))
-            hi_a = float(lo[a]) + int(counts[a]) * spacing
-            self.faces.append((a, hi_a + 0.5 * spacing, -1.0, ranges))
+            self.faces.append((a, row, inward, ranges))
 
     @staticmethod
     def wanted(scene) -> bool:
