@@ -2,6 +2,7 @@
 surface tension (effects/surface_tension.py) and coarse, short physical checks."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -122,6 +123,29 @@ def test_curvature_of_a_lattice_circle():
     assert np.all(smoothed * 0.01 == pytest.approx(jump[liquid_band]))
     ratio = jump[liquid_band] / (0.01 / 1.5e-3)
     assert abs(ratio.mean() - 1.0) < 0.02 and ratio.std() < 0.02
+
+
+def test_a_curvature_with_no_tangential_neighbours_stays_out_of_the_jump():
+    """The paper's ellipsoidal case at R = 6 l0 (l0 = 0.036 / 63 m, dt = 1.5e-4 s): by
+    step 290 a line of gas particles lay on the bubble's axis, one of them with every
+    band neighbour along its normal. Its curvature came out as 9.5e8 1/m (1/R = 293),
+    the smoothing spread it over the liquid above as a jump of up to 4.6e5 Pa, and step
+    292 threw the liquid out at 138 m/s. Such a particle has no curvature of its own now
+    (effects/surface_tension.py)."""
+    from taichi_mps.validation import _simulation
+
+    with warnings.catch_warnings():   # the tank's height is snapped to whole spacings
+        warnings.simplefilter("ignore", UserWarning)
+        _, sim = _simulation("bubble_rise.py", {"spacing": 0.036 / 63, "dt": 1.5e-4})
+    st = next(e for e in sim.explicit.effects if e.name == "surface_tension")
+    undefined = 0
+    for _ in range(300):
+        sim.step()
+        n = sim.particles.count[None]
+        band = st.gradient_norm.to_numpy()[:n] > 0.0
+        undefined += int(np.sum(band & (st.smoothing_weight.to_numpy()[:n] == 0.0)))
+    assert undefined > 0                   # the case still has such particles ...
+    assert sim.last["max_speed"] < 1.0     # ... and runs on (the bubble rises at ~0.2 m/s)
 
 
 def test_resting_bubble_without_forces_stays_at_rest():

@@ -24,7 +24,17 @@ the explicit kernel at the step's start positions (re = re_laplacian):
    about the interface, n pointing from liquid to gas.
 3. Curvature kappa_i = -(d - 1) sum_j (n_j - n_i).r_ij w / r^2 / sum_j (1 - (e_ij.n_i)^2) w
    over the band neighbours: normalised by the tangential moment of the neighbours
-   present, it is 1/R on a circle (2/R on a sphere).
+   present, it is 1/R on a circle (2/R on a sphere). Where that moment is below
+   TANGENTIAL_SHARE_MIN of the neighbours' sum w (they lie along n_i: no tangential
+   extent to measure a curvature over), kappa_i is undefined and i takes no part in the
+   smoothing, which gives it its band neighbours' mean. Why: in a coarse 2D rise (R = 6
+   l0, a column 63 l0 wide) a line of gas particles formed on the bubble's axis, 0.6 l0
+   apart; one of them had a share of 2e-7 and kappa = 9.5e8 1/m (1/R = 293), the
+   smoothing spread it to the liquid above as a jump of 4.6e5 Pa, and the next step
+   threw the liquid out at 483 m/s. On healthy interfaces the share stays above 0.2
+   (the coarse 57:1 rise, 1000 steps, least 0.199; Hysing's case 1 at R = 10 l0, 600
+   steps, 0.259; isotropic neighbours give 0.5 in 2D), so the bound leaves them as
+   they were (BENCHMARKS.md).
 4. kappa~: the |g| w - weighted mean of kappa over the band, ``curvature_smoothing``
    times (a numerics setting).
 
@@ -45,6 +55,7 @@ from ..particles import Kind
 from ..runtime import REAL
 
 NORMAL_THRESHOLD = 0.02    # |grad c~| l0 below which a particle has no normal
+TANGENTIAL_SHARE_MIN = 0.1  # sum (1 - (e.n)^2) w / sum w below which kappa_i is undefined
 COLOUR_SMOOTHING = 2       # Shepard passes over the colour
 
 
@@ -62,6 +73,7 @@ class SurfaceTension:
         self.gradient_norm = ti.field(REAL, cap)     # |g_i|, 0 off the band
         self.normal = ti.Vector.field(dim, REAL, cap)
         self.curvature = ti.field(REAL, cap)         # before smoothing
+        self.smoothing_weight = ti.field(REAL, cap)  # |g_i| where kappa_i is defined, else 0
         # Each smoothing pass reads the last pass's field: chains through two fields.
         colour = [None] + [ti.field(REAL, cap) for _ in range(min(COLOUR_SMOOTHING, 2))]
         colour_chain = [colour[0]] + [colour[1 + k % 2] for k in range(COLOUR_SMOOTHING)]
@@ -144,34 +156,37 @@ class SurfaceTension:
             e = rij / r
             acc[0] += (self.normal[j] - self.normal[i]).dot(rij) * w / (r * r)
             acc[1] += (1.0 - e.dot(self.normal[i]) ** 2) * w
+            acc[2] += w
 
     @ti.func
     def _curvature_pass(self, i):
-        kappa = 0.0
+        kappa, smoothing_weight = 0.0, 0.0
         if self.gradient_norm[i] > 0.0:
-            acc = ti.Vector.zero(REAL, 2)
+            acc = ti.Vector.zero(REAL, 3)
             self.nb.for_each(i, self.re, self._curvature_pair, acc)
-            if acc[1] > 0.0:
+            if acc[1] > TANGENTIAL_SHARE_MIN * acc[2]:
                 kappa = -(self.p.dim - 1) * acc[0] / acc[1]
+                smoothing_weight = self.gradient_norm[i]
         self.curvature[i] = kappa
+        self.smoothing_weight[i] = smoothing_weight
 
     # -- pass 4: smoothing over the band -------------------------------------------------
     def _smoothing_pass(self, source, target):
         @ti.func
         def pair(i, j, rij, r, acc: ti.template()):
-            if self.gradient_norm[j] > 0.0:
-                w = weight(r, self.re) * self.gradient_norm[j]
-                acc[0] += source[j] * w
-                acc[1] += w
+            w = weight(r, self.re) * self.smoothing_weight[j]
+            acc[0] += source[j] * w
+            acc[1] += w
 
         @ti.func
         def run(i):
             kappa = 0.0
             if self.gradient_norm[i] > 0.0:
-                own = self.gradient_norm[i]    # i's own curvature, with weight |g_i|
+                own = self.smoothing_weight[i]    # i's own curvature, with weight |g_i|
                 acc = ti.Vector([own * source[i], own])
                 self.nb.for_each(i, self.re, pair, acc)
-                kappa = acc[0] / acc[1]
+                if acc[1] > 0.0:
+                    kappa = acc[0] / acc[1]
             target[i] = kappa
 
         return run
