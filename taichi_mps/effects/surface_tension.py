@@ -31,10 +31,11 @@ the explicit kernel at the step's start positions (re = re_laplacian):
    l0, a column 63 l0 wide) a line of gas particles formed on the bubble's axis, 0.6 l0
    apart; one of them had a share of 2e-7 and kappa = 9.5e8 1/m (1/R = 293), the
    smoothing spread it to the liquid above as a jump of 4.6e5 Pa, and the next step
-   threw the liquid out at 483 m/s. On healthy interfaces the share stays above 0.2
-   (the coarse 57:1 rise, 1000 steps, least 0.199; Hysing's case 1 at R = 10 l0, 600
-   steps, 0.259; isotropic neighbours give 0.5 in 2D), so the bound leaves them as
-   they were (BENCHMARKS.md).
+   threw the liquid out at 483 m/s (the next four on the axis: 0.006-0.041, kappa up to
+   387/R). The bound, a tenth of isotropic neighbours' 0.5 (2D), sits below what
+   resolved interfaces have: the coarse 57:1 rise (1000 steps) least 0.199, Hysing's
+   case 1 at R = 10 l0 (600 steps) 0.259, the outer fringe of the merging bubbles'
+   band ~0.098 (BENCHMARKS.md).
 4. kappa~: the |g| w - weighted mean of kappa over the band, ``curvature_smoothing``
    times (a numerics setting).
 
@@ -55,7 +56,7 @@ from ..particles import Kind
 from ..runtime import REAL
 
 NORMAL_THRESHOLD = 0.02    # |grad c~| l0 below which a particle has no normal
-TANGENTIAL_SHARE_MIN = 0.1  # sum (1 - (e.n)^2) w / sum w below which kappa_i is undefined
+TANGENTIAL_SHARE_MIN = 0.05  # sum (1 - (e.n)^2) w / sum w below which kappa_i is undefined
 COLOUR_SMOOTHING = 2       # Shepard passes over the colour
 
 
