@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import taichi_mps as mps  # noqa: E402
 from taichi_mps import correlations  # noqa: E402
-from taichi_mps.validation_bubbles import gas_piece_labels, terminal_window  # noqa: E402
+from taichi_mps.validation_bubbles import aspect_ratio, bubble_volume, gas_pieces, gas_state, terminal_rise  # noqa: E402,E501
 
 LIQUID = {"density": 71.25, "kinematic_viscosity": 5.75e-6, "surface_tension": 10.66e-3}
 GAS = {"density": 1.25, "kinematic_viscosity": 1.44e-5}
@@ -54,36 +54,29 @@ def build(dim: int, cells: float, width: float, dt: float, wall_layers: int):
 
 def rise(dim: int, cells: float, width: float, dt: float, until: float, wall_layers: int) -> dict:
     sim, width, depth = build(dim, cells, width, dt, wall_layers)
-    l0, up, d = sim.spacing, dim - 1, diameter()
-    t, height, shed, pieces, aspect = [], [], [], [], []
+    l0, d = sim.spacing, diameter()
+    t, height, shed = [], [], []
     start = time.perf_counter()
     while not sim.reached(until):
         sim.step()
         if sim.step_count % 10:
             continue
         s = sim.state()
-        is_gas, labels = gas_piece_labels(s, l0)
-        main = labels == np.argmax(np.bincount(labels))
-        x = s["position"][is_gas]
+        heights = s["position"][gas_state(s)[0], dim - 1]   # the gas particles' (gravity: -last axis)
         t.append(sim.time)
-        height.append(float(x[:, up].mean()))
-        shed.append(int((~main).sum()))
-        pieces.append(int(labels.max() + 1))
-        spread = np.cov((x[main] - x[main].mean(axis=0)).T)
-        aspect.append(math.sqrt(spread[up, up] / spread[0, 0]))
-        if x[:, up].max() > depth - 0.5 * d:   # near the free surface: no longer free
+        height.append(float(heights.mean()))
+        shed.append(bubble_volume(s, sim.lattice.n0, l0)[1])
+        if heights.max() > depth - 0.5 * d:   # near the free surface: no longer free
             break
-    t, v = np.array(t), np.gradient(np.array(height), np.array(t))
-    window = v[terminal_window(t)]
-    half = len(window) // 2
+    t = np.array(t)
+    velocity, drift = terminal_rise(t, np.gradient(np.array(height), t))
     unbounded = correlations.terminal_velocity(d, LIQUID["density"], GAS["density"],
                                                LIQUID["density"] * LIQUID["kinematic_viscosity"],
                                                LIQUID["surface_tension"])
     return {"dim": dim, "particles": sim.particles.count[None], "cells": 0.5 * d / l0,
-            "width": width, "t_end": sim.time, "velocity": float(window.mean()),
-            "drift": float(abs(window[half:].mean() - window[:half].mean()) / abs(window.mean())),
+            "width": width, "t_end": sim.time, "velocity": velocity, "drift": drift,
             "tomiyama": unbounded, "walled": unbounded * 1.13 * math.exp(-d / width),
-            "aspect": aspect[-1], "shed_max": max(shed), "pieces_end": pieces[-1],
+            "aspect": aspect_ratio(s, l0), "shed_max": max(shed), "pieces_end": gas_pieces(s, l0),
             "wall_s": time.perf_counter() - start}
 
 

@@ -67,13 +67,14 @@ def channel_walls(counts: np.ndarray, lo: np.ndarray, spacing: float, extension:
     return lo + (grid[keep] + 0.5) * spacing, layer[keep]
 
 
-def wall_rows(lo, counts, spacing: float, open_axes=()) -> list[tuple[int, float, float]]:
-    """The container's first wall rows (layer 1, half a spacing outside its inner faces),
-    one per face: (normal axis, the row's coordinate on it, the inward sign). A pipe's
-    flow axis (``open_axes``) has none."""
+def wall_rows(container, spacing: float) -> list[tuple[int, float, float]]:
+    """The first wall rows of a tank or pipe (layer 1, half a spacing outside its inner
+    faces), one per walled face: (normal axis, the row's coordinate on it, the inward
+    sign). A pipe's flow axis (its ``open_axes``) has none."""
+    lo, counts = container.lo, container.counts
     rows = []
     for a in range(len(counts)):
-        if a in open_axes:
+        if a in container.open_axes:
             continue
         rows.append((a, float(lo[a]) - 0.5 * spacing, 1.0))
         rows.append((a, float(lo[a]) + (int(counts[a]) + 0.5) * spacing, -1.0))

@@ -11,6 +11,7 @@ import math
 import numbers
 import warnings
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -30,6 +31,7 @@ class Tank:
     counts: np.ndarray       # interior lattice sites per axis
     wall_layers: int = 4
     slip: tuple = ()         # free-slip faces (FACES names); the others are no-slip
+    open_axes: ClassVar[tuple] = ()   # walls on every face
 
 
 @dataclass
@@ -43,6 +45,7 @@ class Pipe:
     inlet_pressure: float
     outlet_pressure: float
     wall_layers: int = 4
+    open_axes: ClassVar[tuple] = (0,)   # no walls across the flow: the inlet and outlet
 
 
 #: Wall sites past each open end of a pipe (covers the mirror particles and re_max).

@@ -154,10 +154,8 @@ class Simulation:
         self.explicit = ExplicitStage(self.particles, self.neighbors, explicit_effects)
         self.collision = None
         if Collision.wanted(self.numerics):
-            rows = wall_rows(container.lo, container.counts, self.spacing,
-                             open_axes=(0,) if scene.pipe_geometry is not None else ())
             self.collision = Collision(self.particles, self.neighbors, self.numerics,
-                                       self.spacing, rows)
+                                       self.spacing, wall_rows(container, self.spacing))
         self.poisson = PressurePoisson(self.particles, self.neighbors, self.lattice, self.numerics,
                                        walls, coupling, open_ends=open_ends)
         self.gradient = PressureGradient(

@@ -83,14 +83,15 @@ def bubble_volume(state: dict, n0: float, spacing: float, gas: int = 1) -> tuple
 
 
 def aspect_ratio(state: dict, spacing: float, gas: int = 1) -> float:
-    """Height over width of the bubble (the largest piece of gas) from its second moments
-    (E = 1 for a circle; < 1 for a bubble flattened along the rise). Over all the gas, a
+    """Height (along the last axis, gravity's) over width (the first axis) of the bubble,
+    the largest piece of gas, from its second moments (E = 1 for a circle; < 1 for a
+    bubble flattened along the rise). Over all the gas, a
     trail of shed particles read as height: E = 1.21 for the 57:1 bubble at 0.19 s, 0.53
     for its largest piece (BENCHMARKS.md)."""
     is_gas, main = largest_piece(state, spacing, gas)
     x = state["position"][is_gas][main]
     cov = np.cov((x - x.mean(axis=0)).T)
-    return float(math.sqrt(cov[1, 1] / cov[0, 0]))
+    return float(math.sqrt(cov[-1, -1] / cov[0, 0]))
 
 
 # -- Laplace jump -------------------------------------------------------------------------
@@ -165,6 +166,15 @@ def terminal_window(t: np.ndarray) -> np.ndarray:
     """Terminal: the mean rise velocity over the last third of the run (this mask); it is
     called terminal when the means of the two halves of that window differ by < 3%."""
     return t >= t[0] + 2.0 / 3.0 * (t[-1] - t[0])
+
+
+def terminal_rise(t: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+    """(mean rise velocity over the terminal window, the relative difference of its two
+    halves' means: the drift, terminal when < 3%)."""
+    window = v[terminal_window(t)]
+    half = len(window) // 2
+    mean = float(window.mean())
+    return mean, float(abs(window[half:].mean() - window[:half].mean()) / abs(mean))
 
 
 def _frame_writer(sim, out, name: str, frames: bool):
@@ -243,11 +253,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
     stopped, cost = _run_sampled(sim, until, every, sample, writer)
     t, y = np.array(t), np.array(y)
     v = np.gradient(y, t)
-    last = terminal_window(t)
-    window = v[last]
-    half = len(window) // 2
-    v_terminal = float(window.mean())
-    drift = float(abs(window[half:].mean() - window[:half].mean()) / abs(v_terminal))
+    v_terminal, drift = terminal_rise(t, v)
     state = sim.state()
     mu_l = liquid.dynamic_viscosity
     predicted = correlations.terminal_velocity(d, liquid.density, gas.density, mu_l,

@@ -28,7 +28,7 @@ from ..runtime import REAL, serial_light_loops
 class Collision:
     name = "collision"
 
-    def __init__(self, particles, neighbors, numerics, spacing, wall_rows=()):
+    def __init__(self, particles, neighbors, numerics, spacing, wall_rows):
         """``wall_rows``: (normal axis, row coordinate, inward sign) per wall face
         (geometry.wall_rows)."""
         self.p, self.nb = particles, neighbors

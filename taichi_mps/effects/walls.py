@@ -44,7 +44,7 @@ class VirtualWall:
         self.lo = [float(v) for v in lo]
         # Per face: normal axis, layer-1 row coordinate, inward sign, tangential site ranges.
         self.faces = []
-        for a, row, inward in wall_rows(lo, counts, spacing, open_axes=(0,) if is_pipe else ()):
+        for a, row, inward in wall_rows(container, spacing):
             ranges = []
             for b in range(dim):
                 if b == a:
