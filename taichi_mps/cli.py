@@ -3,8 +3,8 @@
 
 A scene script (see scenes/) defines
 
-    PARAMETERS = {...}              # scene parameters and their defaults
-    RUN = {"until": 1.0, "every": 0.02, "color": "speed"}
+    PARAMETERS = {...}              # scene parameters and their defaults (optional)
+    RUN = {"until": 1.0, "every": 0.02, "color": "speed"}   # (optional)
     def build(**PARAMETERS) -> (Scene, dict)   # the scene and its numerics, incl. "dt"
 
 ``--set key=value`` changes a scene parameter, ``dt`` or any numerics setting
@@ -29,9 +29,10 @@ def load_scene_module(path):
     spec = importlib.util.spec_from_file_location(f"scene_{path.stem}", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    for name in ("PARAMETERS", "build"):
-        if not hasattr(module, name):
-            raise SystemExit(f"taichi-mps: scene script {path} defines no {name}")
+    if not callable(getattr(module, "build", None)):
+        raise SystemExit(f"taichi-mps: scene script {path} defines no build() function")
+    if not hasattr(module, "PARAMETERS"):
+        module.PARAMETERS = {}   # a scene without parameters
     return module
 
 
@@ -72,7 +73,12 @@ def make_simulation(module, settings=(), arch: str = "cpu", deterministic: bool 
     from .simulation import Simulation
 
     parameters, numerics = scene_parameters(module, settings)
-    scene, scene_numerics = module.build(**parameters)
+    built = module.build(**parameters)
+    if not (isinstance(built, tuple) and len(built) == 2 and isinstance(built[1], dict)
+            and "dt" in built[1]):
+        raise ValueError("the scene script's build() must return (scene, numerics), the "
+                         "numerics a dict with the time step, e.g. {'dt': 1e-4}")
+    scene, scene_numerics = built
     numerics = {**scene_numerics, **numerics}
     dt = numerics.pop("dt")
     return Simulation(scene, dt=dt, arch=arch, deterministic=deterministic, **numerics)

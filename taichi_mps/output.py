@@ -53,6 +53,24 @@ def frame_values(state: dict, quantity: str) -> np.ndarray:
     raise ValueError(f"color must be one of {COLOR_QUANTITIES}, got {quantity!r}")
 
 
+def frame_view(gravity, lo, hi, spacing: float):
+    """What a frame shows: (the image's horizontal and vertical axes, the 3D section).
+
+    2D: the plane, x across and y up. 3D: a side view, up against gravity (the last axis
+    without gravity), across the first other axis, of the section through the middle of
+    the remaining (depth) axis: the particles within one spacing of it (on the lattice,
+    the two layers beside it; a projection would show the front wall and hide the fluid
+    behind it). The section is (depth axis, its coordinate, half-thickness), None in 2D.
+    """
+    dim = len(lo)
+    if dim == 2:
+        return [0, 1], None
+    g = np.abs(np.asarray(gravity, dtype=float))
+    up = int(np.argmax(g)) if g.max() > 0.0 else dim - 1
+    across, depth = (a for a in range(dim) if a != up)
+    return [across, up], (depth, 0.5 * (lo[depth] + hi[depth]), spacing)
+
+
 class FrameWriter:
     """Per output time: frame_XXXXX.png, snapshot_XXXXX.npz and (``vtu``) frame_XXXXX.vtu,
     listed in frames.pvd; and video.mp4 (or .gif) of the PNGs. ``start``: the number of
@@ -69,9 +87,14 @@ class FrameWriter:
                       "fluid": np.zeros(1)}, color)  # validate before any file is made
         self.sim, self.out, self.color, self.index = sim, out, color, start
         lo, hi = sim.bounds
+        self.axes, self.section = frame_view(sim.scene.gravity, lo, hi, sim.spacing)
+        title = out.name
+        if self.section is not None:
+            depth, at, _ = self.section
+            title += f", section {'xyz'[depth]} = {at:.4g} m"
         vmin, vmax = color_range if color_range is not None else (None, None)
-        self.renderer = Renderer(lo[:2], hi[:2], quantity=color, title=out.name,
-                                 vmin=vmin, vmax=vmax)
+        self.renderer = Renderer(np.asarray(lo)[self.axes], np.asarray(hi)[self.axes],
+                                 quantity=color, title=title, vmin=vmin, vmax=vmax)
         self.pvd = PvdSeries(out, keep=start) if vtu else None
         self.video = VideoWriter(out / "video.mp4", fps=fps) if video else None
         if self.video is not None:
@@ -85,9 +108,14 @@ class FrameWriter:
         from .vtk_output import write_vtu
 
         state = state if state is not None else self.sim.state()
-        shown = np.where(state["kind"] == Kind.MIRROR, Kind.INACTIVE, state["kind"])
+        position = state["position"]
+        hidden = state["kind"] == Kind.MIRROR
+        if self.section is not None:
+            depth, at, half = self.section
+            hidden |= np.abs(position[:, depth] - at) > half
+        shown = np.where(hidden, Kind.INACTIVE, state["kind"])
         image = self.renderer.render(
-            state["position"], frame_values(state, self.color), shown,
+            position[:, self.axes], frame_values(state, self.color), shown,
             time=state["time"], spacing=self.sim.spacing,
         )
         save_png(self.out / f"frame_{self.index:05d}.png", image)

@@ -96,20 +96,24 @@ def aspect_ratio(state: dict, spacing: float, gas: int = 1) -> float:
 
 # -- Laplace jump -------------------------------------------------------------------------
 def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_term="mixed",
-            gas_density=1.25, wall_layers=4, out=None, **numerics) -> dict:
-    """A resting 2D bubble of radius R without gravity: the pressure jump between the
-    gas and the liquid against sigma / R, and the spurious velocity it leaves.
-    ``numerics``: further Simulation settings (solver tolerance ...)."""
+            gas_density=1.25, wall_layers=4, dim=2, out=None, **numerics) -> dict:
+    """A resting bubble of radius R without gravity, a circle (dim 2) or a sphere (dim 3):
+    the pressure jump between the gas and the liquid against (dim - 1) sigma / R, and the
+    spurious velocity it leaves. ``numerics``: further Simulation settings (solver
+    tolerance ...)."""
     import taichi_mps as mps
 
     l0 = radius / cells
     width = 4.0 * radius
     liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=1.0e-4, surface_tension=sigma)
     gas = mps.Fluid("gas", density=gas_density, kinematic_viscosity=1.44e-5)
-    scene = mps.Scene(dim=2, spacing=l0)
-    scene.tank(lo=(0.0, 0.0), hi=(width, width + 4 * l0), wall_layers=wall_layers)
-    scene.block(liquid, lo=(0.0, 0.0), hi=(width, width - 6 * l0))
-    center = np.array([0.5 * width, 0.5 * width - 3 * l0])
+    scene = mps.Scene(dim=dim, spacing=l0)
+    across = (width,) * (dim - 1)
+    scene.tank(lo=(0.0,) * dim, hi=across + (width + 4 * l0,), wall_layers=wall_layers)
+    # R of liquid on every side: with the free surface 3 l0 over a bubble of R = 6 l0,
+    # the film between them rose, at 0.3-0.4 m/s within 100-200 steps (2D and 3D)
+    scene.block(liquid, lo=(0.0,) * dim, hi=(width,) * dim)
+    center = np.full(dim, 0.5 * width)
     scene.bubble(gas, center=center, radius=radius)
     sim = mps.Simulation(scene, dt=dt, source_term=source_term, **numerics)
     cost = StepCost(sim)
@@ -124,10 +128,10 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
             ring = fluid & ~is_gas & (r > radius + 4 * l0) & (r < radius + 8 * l0)
             jumps.append(s["pressure"][inside].mean() - s["pressure"][ring].mean())
             speeds.append(sim.last["max_speed"])
-    expected = sigma / radius
+    expected = (dim - 1) * sigma / radius   # the sum of the two principal curvatures in 3D
     mu = liquid.dynamic_viscosity
     result = {
-        "radius": radius, "spacing": l0, "cells": cells, "steps": steps, "dt": dt,
+        "dim": dim, "radius": radius, "spacing": l0, "cells": cells, "steps": steps, "dt": dt,
         "density_ratio": liquid.density / gas_density,
         "jump": float(np.mean(jumps)), "jump_std": float(np.std(jumps)), "expected": expected,
         "error": float(np.mean(jumps) / expected - 1.0),
@@ -143,11 +147,13 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
         fluid = s["kind"] == Kind.FLUID
         r = np.linalg.norm(s["position"][fluid] - center, axis=1)
         ax.plot(r / radius, s["pressure"][fluid], ".", ms=2)
-        ax.axhline(expected, color="k", lw=0.8, label="sigma / R above the liquid")
+        label = ("2 " if dim == 3 else "") + "sigma / R above the liquid"
+        ax.axhline(expected, color="k", lw=0.8, label=label)
         ax.set(xlabel="r / R", ylabel="p [Pa]",
-               title=f"Laplace jump, R = {cells} l0: {result['jump']:.3f} Pa ({result['error']:+.1%})")
+               title=f"Laplace jump, {dim}D, R = {cells} l0: {result['jump']:.3f} Pa "
+                     f"({result['error']:+.1%})")
         ax.legend()
-        _save(fig, out, f"laplace_R{cells}l0", result)
+        _save(fig, out, f"laplace_R{cells}l0" + ("_3d" if dim == 3 else ""), result)
     return result
 
 
