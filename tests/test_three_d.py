@@ -6,9 +6,9 @@ import imageio.v2
 import numpy as np
 
 import taichi_mps as mps
-from taichi_mps.output import frame_view
 from taichi_mps import validation_bubbles as vb
 from taichi_mps.operators import lattice_number_density
+from taichi_mps.output import frame_view
 
 
 def column(l0=0.02):
