@@ -366,6 +366,25 @@ def test_lone_gas_moves_with_the_liquid(kept):
     assert fastest < 0.05
 
 
+def test_a_film_over_a_resting_bubble_keeps_its_free_surface():
+    """A film 3 l0 thick over a resting bubble (R = 6 l0, no gravity): its top row is a
+    free surface though gas lies within re_lap below it (pressure/poisson.py,
+    _film_surface), and the film stays: max |u| 0.005 m/s after 100 steps. Without that
+    p = 0 row it sank to -67 Pa and the gas pushed the film up at 0.29 m/s within 100
+    steps. (It still creeps up later, 0.13 m/s by step 400: BENCHMARKS.md.)"""
+    l0 = 2.5e-4
+    sim = mps.Simulation(bubble_scene(spacing=l0), dt=1e-5, source_term="mixed")
+    sim.step()
+    s = sim.state()
+    x = s["position"]
+    film_top = (s["kind"] == Kind.FLUID) & (np.abs(x[:, 0] - 0.003) < 2 * l0) & \
+        (x[:, 1] > 0.006 - 7 * l0)   # the top row, 3 l0 over the bubble's top gas
+    surface = sim.particles.free_surface.to_numpy()[: len(x)]
+    assert film_top.sum() == 4 and np.all(surface[film_top] == 1)
+    sim.advance(99)
+    assert sim.last["max_speed"] < 0.02
+
+
 def test_resting_bubble_in_a_thin_liquid_stays_at_rest():
     """The paper's thinnest liquid (nu = 5.75e-6 m^2/s, the ellipsoidal case's): a resting
     bubble of R = 15 l0 over 0.008 s keeps its jump and stays at rest within 8 l0 of its

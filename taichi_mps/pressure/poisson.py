@@ -67,6 +67,8 @@ from ..runtime import REAL
 from .solvers import SOLVERS
 from .source import SOURCES
 
+FILM_ASYMMETRY = 0.5   # the arrangement test's one-sidedness (surface_asymmetry's 0.5)
+
 
 @ti.data_oriented
 class PressurePoisson:
@@ -80,7 +82,12 @@ class PressurePoisson:
         self.open_ends = open_ends             # inlet/outlet mirrors impose pressures
         self.arrangement = numerics.free_surface and numerics.surface_asymmetry > 0.0
         self.surface_offset = numerics.free_surface and numerics.gradient_correction
-        self.pair_sums = 9 + (particles.dim if self.arrangement else 0)   # see _pair
+        # a film over the gas: the arrangement sum and the gas's side (_film_surface)
+        self.film = numerics.free_surface and self.two_fluid
+        self.sided = self.arrangement or self.film
+        self.pair_sums = 9 + (particles.dim if self.sided else 0)   # see _pair
+        self.gas_slot = self.pair_sums
+        self.pair_sums += particles.dim if self.film else 0
         self.normal_slot = self.pair_sums
         self.pair_sums += particles.dim if self.surface_offset else 0
         self.dirichlet_rows = ti.field(ti.i32, ())
@@ -107,12 +114,13 @@ class PressurePoisson:
         #        fluid or mirror neighbours within re_lap, n~ (own fluid and walls),
         #        gas neighbours within re_lap, sum w over the gas fluid's particles (re_n),
         #        sum w e_ij (re_n; dim components, only with the free surface's arrangement
-        #        test), sum w r_ij (re_lap, the row's neighbours; dim components, only with
-        #        the surface offset)]
+        #        test or two fluids), sum w e_ij over the gas (re_lap; dim components, only
+        #        with two fluids), sum w r_ij (re_lap, the row's neighbours; dim components,
+        #        only with the surface offset)]
         kind_j = self.p.kind[j]
         if kind_j != Kind.INACTIVE:
             acc[0] += weight(r, self.lat.re_n)
-            if ti.static(self.arrangement):
+            if ti.static(self.sided):
                 for a in ti.static(range(self.p.dim)):
                     acc[9 + a] += weight(r, self.lat.re_n) * rij[a] / r
             if ti.static(self.two_fluid):
@@ -133,6 +141,9 @@ class PressurePoisson:
                 if ti.static(self.two_fluid):
                     if self.coupling.is_gas(j):
                         acc[7] += 1.0
+                        if ti.static(self.film):
+                            for a in ti.static(range(self.p.dim)):
+                                acc[self.gas_slot + a] += w * rij[a] / r
                     w *= self.coupling.pair_factor(i, j)
                 if ti.static(self.surface_offset):
                     for a in ti.static(range(self.p.dim)):
@@ -157,6 +168,21 @@ class PressurePoisson:
             ti.sqrt(asymmetry) >= self.num.surface_asymmetry * self.lat.asymmetry_flat
 
     @ti.func
+    def _film_surface(self, acc: ti.template()):
+        """A low-n* liquid row with gas within re_lap (two_fluid.py: such rows are no free
+        surface, their deficit a gap in the gas) is one all the same where its neighbours
+        are one-sided, |s| >= FILM_ASYMMETRY x a flat surface's (s = sum_j w_ij e_ij), and
+        the side it lacks, -s, faces away from the gas (s . sum_gas w e_ij > 0): the top
+        of a liquid film over a bubble. Why: a film 3 l0 thick over a resting bubble
+        (R = 6 l0) had no p = 0 row; its top row (n* = 0.68 n0) sank to -67 Pa against
+        the gas's -1 Pa, and the gas pushed the film up at 0.3 m/s within 100 steps."""
+        sided, towards_gas = 0.0, 0.0
+        for a in ti.static(range(self.p.dim)):
+            sided += acc[9 + a] ** 2
+            towards_gas += acc[9 + a] * acc[self.gas_slot + a]
+        return towards_gas > 0.0 and ti.sqrt(sided) >= FILM_ASYMMETRY * self.lat.asymmetry_flat
+
+    @ti.func
     def _offset_surface_row(self, i, acc: ti.template()):
         """Free-surface row i with p = 0 half a spacing out (module docstring)."""
         s = ti.Vector([acc[self.normal_slot + a] for a in ti.static(range(self.p.dim))])
@@ -171,7 +197,7 @@ class PressurePoisson:
         # (zero normal gradient), so its Laplacian term vanishes.
         acc[0] += weight(r, self.lat.re_n)
         acc[6] += weight(r, self.lat.re_n)
-        if ti.static(self.arrangement):
+        if ti.static(self.sided):
             for a in ti.static(range(self.p.dim)):
                 acc[9 + a] += weight(r, self.lat.re_n) * riv[a] / r
         if ti.static(self.source.needs_start_density):
@@ -206,7 +232,8 @@ class PressurePoisson:
                     if ti.static(self.arrangement):
                         surface = surface and self._one_sided(n_star, acc)
                     if ti.static(self.two_fluid):
-                        surface = surface and not (self.coupling.is_gas(i) or acc[7] > 0.0)
+                        surface = surface and not self.coupling.is_gas(i) and \
+                            (acc[7] == 0.0 or self._film_surface(acc))
                 p.free_surface[i] = ti.cast(surface, ti.i8)
                 rho, kappa = p.density[i], self.num.compressibility
                 if ti.static(self.two_fluid):

@@ -73,9 +73,11 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   (8.2-9.9 Pa), so the bubble pushed the rim out through the film. The first particle
   left at step 650; by step 3000 there were 5 pieces. Now the bubble stays one piece
   over the 3000 steps (BENCHMARKS.md).
-- *Interface liquid particles* (gas within re_laplacian) are never free-surface
-  particles: a low n* there is a gap in the gas, and p = 0 imposed there drew the
-  liquid into the top of a rising bubble as a jet.
+- *Interface liquid particles* (gas within re_laplacian) are no free-surface particles:
+  a low n* there is a gap in the gas, and p = 0 imposed there drew the liquid into the
+  top of a rising bubble as a jet. Except where the side they lack neighbours on faces
+  away from the gas: the top of a film over a bubble (pressure/poisson.py,
+  ``_film_surface``).
 - *Viscosity across the interface*: harmonic mean of the dynamic viscosities
   (effects/viscosity.py).
 - *Surface tension* (effects/surface_tension.py): the Laplace jump sigma kappa, imposed
