@@ -118,15 +118,20 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
     sim = mps.Simulation(scene, dt=dt, source_term=source_term, **numerics)
     cost = StepCost(sim)
     jumps, speeds = [], []
+
+    def gas_and_liquid_levels(s):
+        """The mean pressure of the gas within R - 3 l0 and of the liquid in the ring
+        R + 4 l0 < r < R + 8 l0."""
+        is_gas, fluid = gas_state(s)
+        r = np.linalg.norm(s["position"] - center, axis=1)
+        ring = fluid & ~is_gas & (r > radius + 4 * l0) & (r < radius + 8 * l0)
+        return s["pressure"][is_gas & (r < radius - 3 * l0)].mean(), s["pressure"][ring].mean()
+
     for k in range(steps):
         cost.step()
         if k >= steps // 2:   # the second half: the jump has settled (t >> R / c)
-            s = sim.state()
-            is_gas, fluid = gas_state(s)
-            r = np.linalg.norm(s["position"] - center, axis=1)
-            inside = is_gas & (r < radius - 3 * l0)
-            ring = fluid & ~is_gas & (r > radius + 4 * l0) & (r < radius + 8 * l0)
-            jumps.append(s["pressure"][inside].mean() - s["pressure"][ring].mean())
+            gas_level, liquid_level = gas_and_liquid_levels(sim.state())
+            jumps.append(gas_level - liquid_level)
             speeds.append(sim.last["max_speed"])
     expected = (dim - 1) * sigma / radius   # the sum of the two principal curvatures in 3D
     mu = liquid.dynamic_viscosity
@@ -147,8 +152,10 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
         fluid = s["kind"] == Kind.FLUID
         r = np.linalg.norm(s["position"][fluid] - center, axis=1)
         ax.plot(r / radius, s["pressure"][fluid], ".", ms=2)
-        label = ("2 " if dim == 3 else "") + "sigma / R above the liquid"
-        ax.axhline(expected, color="k", lw=0.8, label=label)
+        liquid_level = gas_and_liquid_levels(s)[1]
+        ax.axhline(liquid_level, color="k", lw=0.8, ls="--", label="the liquid's ring")
+        ax.axhline(liquid_level + expected, color="k", lw=0.8,
+                   label=("2 " if dim == 3 else "") + "sigma / R above it")
         ax.set(xlabel="r / R", ylabel="p [Pa]",
                title=f"Laplace jump, {dim}D, R = {cells} l0: {result['jump']:.3f} Pa "
                      f"({result['error']:+.1%})")
