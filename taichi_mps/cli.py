@@ -114,6 +114,11 @@ def cmd_run(args) -> int:
               f"--out {args.out} names another", file=sys.stderr)
         return 2
     out = Path(args.resume or args.out or Path("renders") / Path(args.scene).stem)
+    # checked again against the run's time by output.run; here before any kernel is built
+    for name, value in (("until", until), ("every", every)):
+        if value is not None and not value > 0.0:
+            print(f"taichi-mps: {name} must be a time > 0 s, got {value}", file=sys.stderr)
+            return 2
     try:
         sim = make_simulation(module, args.set, arch=args.arch, deterministic=args.deterministic)
     except ValueError as e:

@@ -86,6 +86,36 @@ def test_invalid_setting_fails_before_any_step(at_root, tmp_path, capsys, settin
     assert not out.exists()  # nothing ran, nothing written
 
 
+@pytest.mark.parametrize("option, value", [("--until", "-1"), ("--every", "0")])
+def test_a_bad_time_fails_before_the_scene_is_built(at_root, tmp_path, capsys, option, value):
+    out = tmp_path / "out"
+    code = cli.main(["run", SCENE, option, value, "--out", str(out), "--no-progress"])
+    assert code == 2
+    err = capsys.readouterr()
+    assert f"{option[2:]} must be a time > 0 s" in err.err and "particles" not in err.out
+    assert not out.exists()
+
+
+def test_a_scene_script_needs_only_build(tmp_path, capsys):
+    script = tmp_path / "still_water.py"
+    script.write_text(
+        "import taichi_mps as mps\n\n\n"
+        "def build():\n"
+        "    scene = mps.Scene(dim=2, spacing=0.02)\n"
+        "    water = mps.Fluid('water', density=1000.0, kinematic_viscosity=1e-6)\n"
+        "    scene.tank(lo=(0, 0), hi=(0.2, 0.2))\n"
+        "    scene.block(water, lo=(0, 0), hi=(0.2, 0.1))\n"
+        "    scene.gravity = (0.0, -9.81)\n"
+        "    return scene, {'dt': 1e-3}\n")
+    out = tmp_path / "out"
+    assert cli.main(["run", str(script), "--until", "0.005", "--out", str(out), "--no-progress",
+                     "--no-video", "--no-vtu"]) == 0
+    assert (out / "frame_00001.png").is_file()
+    script.write_text(script.read_text().replace("return scene, {'dt': 1e-3}", "return scene"))
+    assert cli.main(["run", str(script), "--out", str(out)]) == 2
+    assert "must return (scene, numerics)" in capsys.readouterr().err
+
+
 def test_missing_scene_script(tmp_path):
     with pytest.raises(SystemExit, match="not found"):
         cli.main(["run", str(tmp_path / "no_such_scene.py"), "--out", str(tmp_path)])
