@@ -181,6 +181,14 @@ def cmd_bench(args) -> int:
 
 
 def cmd_validate(args) -> int:
+    try:
+        return _validate(args)
+    except ValueError as e:   # inputs are checked as each case builds its first scene
+        print(f"taichi-mps: validate {args.case}: {e}", file=sys.stderr)
+        return 2
+
+
+def _validate(args) -> int:
     import json
 
     from . import validation

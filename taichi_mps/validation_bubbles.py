@@ -103,6 +103,11 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
     tolerance ...)."""
     import taichi_mps as mps
 
+    if not cells >= 1.5:   # the fewest the scene's bubble() allows
+        raise ValueError(f"cells (R / l0) must be >= 1.5, got {cells!r}")
+    if not (isinstance(steps, int) and steps >= 2):
+        raise ValueError(f"steps must be an integer >= 2 (the jump is averaged over "
+                         f"the second half), got {steps!r}")
     l0 = radius / cells
     width = 4.0 * radius
     liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=1.0e-4, surface_tension=sigma)

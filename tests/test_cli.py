@@ -116,6 +116,16 @@ def test_a_scene_script_needs_only_build(tmp_path, capsys):
     assert "must return (scene, numerics)" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("args, named", [(["laplace", "--resolutions", "0"], "cells (R / l0)"),
+                                         (["laplace", "--set", "dim=4"], "dim"),
+                                         (["hysing", "--set", "case=7"], "case")])
+def test_validate_with_a_bad_setting_names_it(tmp_path, capsys, args, named):
+    out = tmp_path / "out"
+    assert cli.main(["validate", *args, "--out", str(out)]) == 2
+    assert named in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_missing_scene_script(tmp_path):
     with pytest.raises(SystemExit, match="not found"):
         cli.main(["run", str(tmp_path / "no_such_scene.py"), "--out", str(tmp_path)])
