@@ -269,8 +269,8 @@ def _laplace_case() -> Case:
         metrics=("signed_error", "jump_std", "max_speed"),
         notes=[f"Resting 2D bubble R = {radius * 1e3} mm, sigma = 0.01 N/m, rho 71.25 / 1.25, no "
                f"gravity, mixed source; t = 0-{window} s, the jump averaged over its second half "
-               "(the validation runs 0.01 s, shortened here). The project's validated two-fluid "
-               "case (rising bubbles are not yet stable, so no terminal-velocity study).",
+               "(the validation runs 0.01 s, shortened here), at the centre of a square of "
+               "liquid R from every side. The rise velocity: `taichi-mps study bubble_rise`.",
                "Solver: two fluids need CG (the gas's pressure level is an extra CG unknown), so "
                "Jacobi and the direct solve are not swept here. R = 10 l0, the coarsest "
                "validated (BENCHMARKS.md), is not swept.",
