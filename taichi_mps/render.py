@@ -63,7 +63,7 @@ def colormap(t, name: str = "viridis") -> np.ndarray:
     t = np.asarray(t, dtype=np.float64)
     nan = np.isnan(t)
     index = np.rint(np.clip(np.where(nan, 0.0, t), 0.0, 1.0) * 255).astype(np.intp)
-    rgb = CMAPS[name][index]
+    rgb = CMAPS[name][index].copy()   # a 0-d index gives a view of the table's row
     rgb[nan] = NAN_RGB
     return rgb
 

@@ -64,6 +64,8 @@ def test_colormap_tables():
     assert tuple(colormap(2.0)) == (253, 231, 37)  # clipped
     assert np.abs(colormap(0.5, "coolwarm").astype(int) - (221, 220, 220)).max() <= 2
     assert tuple(colormap(np.nan)) == NAN_RGB
+    # a scalar NaN wrote NAN_RGB into the table's first row (a 0-d index is a view)
+    assert tuple(colormap(0.0)) == (68, 1, 84)
     with pytest.raises(ValueError):
         colormap(0.5, "jet")
 
