@@ -369,9 +369,10 @@ def test_lone_gas_moves_with_the_liquid(kept):
 def test_a_film_over_a_resting_bubble_keeps_its_free_surface():
     """A film 3 l0 thick over a resting bubble (R = 6 l0, no gravity): its top row is a
     free surface though gas lies within re_lap below it (pressure/poisson.py,
-    _film_surface), and the film stays: max |u| 0.005 m/s after 100 steps. Without that
-    p = 0 row it sank to -67 Pa and the gas pushed the film up at 0.29 m/s within 100
-    steps. (It still creeps up later, 0.13 m/s by step 400: BENCHMARKS.md.)"""
+    _film_surface), and the film stays: max |u| 0.002 m/s after 100 steps, 0.0038 after
+    400. Without that p = 0 row it sank to -67 Pa and the gas pushed the film up at 0.29
+    m/s within 100 steps; with the row but the min form's p^ on it (pressure/gradient.py)
+    the film crept up, 0.134 m/s by step 400."""
     l0 = 2.5e-4
     sim = mps.Simulation(bubble_scene(spacing=l0), dt=1e-5, source_term="mixed")
     sim.step()
@@ -381,8 +382,9 @@ def test_a_film_over_a_resting_bubble_keeps_its_free_surface():
         (x[:, 1] > 0.006 - 7 * l0)   # the top row, 3 l0 over the bubble's top gas
     surface = sim.particles.free_surface.to_numpy()[: len(x)]
     assert film_top.sum() == 4 and np.all(surface[film_top] == 1)
-    sim.advance(99)
-    assert sim.last["max_speed"] < 0.02
+    for steps in (99, 100, 100, 100):   # to steps 100, 200, 300, 400
+        sim.advance(steps)
+        assert sim.last["max_speed"] < 0.02, sim.step_count
 
 
 def test_resting_bubble_in_a_thin_liquid_stays_at_rest():
@@ -595,11 +597,13 @@ def test_hysing_bubble_rises_in_one_piece_and_writes_its_outputs(hysing_coarse):
         assert (out / name).stat().st_size > 0
 
 
-# Not strict: at 5.3% the error is 0.3% of the peak from the bound, and a machine that
-# sums in another order may land on either side of it.
-@pytest.mark.xfail(strict=False, reason="issue 4: the peak rise velocity is 5.3% above the "
-                   "benchmark's at R = 10 l0 (0.3% above at R = 20 l0, but at t = 0.58, "
-                   "not 0.92): the column round the bubble gains volume (the next test)")
+# Not strict: at 4.8% (5.3% before the p = 0 rows kept p_j - p_i, pressure/gradient.py)
+# the error is 0.2% of the peak inside the bound, and a machine that sums in another
+# order may land on either side of it.
+@pytest.mark.xfail(strict=False, reason="issue 4: the peak rise velocity is 4.8% above the "
+                   "benchmark's at R = 10 l0, near the bound (at R = 20 l0 0.3% above, measured "
+                   "before that change, but at t = 0.58, not 0.92): the column round the "
+                   "bubble gains volume (the next test)")
 def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
     r, _ = hysing_coarse
     assert abs(r["errors"]["max_velocity"]) < 0.05

@@ -19,6 +19,15 @@ twice as hard and pushed the first liquid row off the gas: in the coarse 1000:1 
 with the split) and the gas grew by 11% in 0.05 s (5.6%); in Hysing's case 1 the peak
 rise velocity was 18% high at R = 10 l0 (5.3%; BENCHMARKS.md).
 
+With two fluids a free-surface row (p = 0) keeps p_j - p_i: there the liquid below can
+be at a negative pressure (no negative-pressure clip with two fluids, solvers.py), and the
+min form, which keeps only repulsion, then pushed the row out of the liquid. A film 3 l0
+over a resting bubble (R = 6 l0, no gravity) rose at 0.134 m/s by step 400 (0.0038
+with the p = 0 rows' p_j - p_i), and the free surface of a resting bubble's liquid rose by
+0.3 l0 in 600 steps (stays). The min form elsewhere is needed: with p_j - p_i everywhere
+the coarse 57:1 rise stopped at t = 0.059 s (BENCHMARKS.md). One fluid keeps the min form
+on every row (the clip keeps p >= 0 there, so p^_i = p_i = 0 at a p = 0 row anyway).
+
 With ``numerics.gradient_correction`` (one fluid; off by default) the pressure-difference
 part is made exact for a linear field on any arrangement by the corrective matrix
 (Randles & Libersky 1996; for MPS, Khayyer & Gotoh 2011):
@@ -163,7 +172,9 @@ class PressureGradient:
             if p.kind[i] == Kind.FLUID:
                 p_hat = p.pressure[i]
                 if ti.static(self.use_min):
-                    self.nb.for_each(i, self.re, self._min_pair, p_hat)
+                    # two fluids: a p = 0 row keeps p_j - p_i (module docstring)
+                    if ti.static(not self.two_fluid) or p.free_surface[i] != 1:
+                        self.nb.for_each(i, self.re, self._min_pair, p_hat)
                 self.p_hat[i] = p_hat
                 coefficient, rho = self.coefficient, p.density[i]
                 if ti.static(self.two_fluid):
