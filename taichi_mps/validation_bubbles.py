@@ -115,8 +115,10 @@ def laplace(radius=1.5e-3, cells=15, steps=1000, dt=1.0e-5, sigma=0.01, source_t
     scene = mps.Scene(dim=dim, spacing=l0)
     across = (width,) * (dim - 1)
     scene.tank(lo=(0.0,) * dim, hi=across + (width + 4 * l0,), wall_layers=wall_layers)
-    # R of liquid on every side: with the free surface 3 l0 over a bubble of R = 6 l0,
-    # the film between them rose, at 0.3-0.4 m/s within 100-200 steps (2D and 3D)
+    # R of liquid on every side, so that no free surface lies within re of the interface:
+    # with 3 l0 of liquid over a bubble of R = 6 l0 the jump measured the film as well
+    # (it rose at 0.3-0.4 m/s before the film's top row became a free surface,
+    # pressure/poisson.py, and a p = 0 row took p_j - p_i, pressure/gradient.py)
     scene.block(liquid, lo=(0.0,) * dim, hi=(width,) * dim)
     center = np.full(dim, 0.5 * width)
     scene.bubble(gas, center=center, radius=radius)
