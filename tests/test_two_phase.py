@@ -223,30 +223,46 @@ def test_a_liquid_row_between_three_pieces_keeps_them_apart():
     assert np.bincount(piece[gas & (solve == GAS_SOLVE)]).tolist() == [9, 9, 9]
 
 
-@pytest.mark.parametrize("kept", [1, 2, 3])
+LONE_SETS = {   # lattice offsets (in l0) of the gas particles kept
+    "one": [(0, 0)], "two": [(0, 0), (1, 0)], "three": [(0, 0), (1, 0), (0, 1)],
+    # the centre has w(l0) of gas round it (3 x w(sqrt 2 l0) = 1.46 >= 1.10), its three
+    # neighbours less (0.49 + 0.05 (+ 0.05)): lone, and so the centre too
+    "star": [(0, 0), (1, 1), (-1, 1), (1, -1)],
+}
+
+
+@pytest.mark.parametrize("kept", sorted(LONE_SETS))
 def test_lone_gas_moves_with_the_liquid(kept):
     """One, two or three gas particles alone in a still tank of the ellipsoidal case's
-    liquid (as gas shed from a rising bubble is): they act as liquid in the coupling
-    (pressure/two_fluid.py), so they take the hydrostatic pressure around them and the
-    liquid keeps its place. Before, a single one was a gas row with no gas neighbour,
-    left at p = 0 inside the liquid: the liquid collapsed into it (n = 2.2 n0 after 2000
-    steps, 0.18 m/s in the tank, 3 l0 of sinking; measured with the code of the time on
-    this scene). Without the cluster rule two rose 0.18 l0 as a piece of gas and three
-    sat at 45 Pa in liquid at 2.2 Pa: their own compression set their pressure."""
+    liquid (as gas shed from a rising bubble is), or a star of four whose centre alone
+    has gas round it: they act as liquid in the coupling (pressure/two_fluid.py), so they
+    take the hydrostatic pressure around them and the liquid keeps its place. Before, a
+    single one was a gas row with no gas neighbour, left at p = 0 inside the liquid: the
+    liquid collapsed into it (n = 2.2 n0 after 2000 steps, 0.18 m/s in the tank, 3 l0 of
+    sinking; measured with the code of the time on this scene). Without the cluster rule
+    two rose 0.18 l0 as a piece of gas and three sat at 45 Pa in liquid at 2.2 Pa: their
+    own compression set their pressure. While the star's lone particles counted in its
+    cluster, the centre stayed gas with no gas to solve with (no row in either solve):
+    its pressure froze while the liquid round it saw it across the Laplace jump. That is
+    how the paper-resolution ellipsoidal rise stopped at t = 0.14 s (BENCHMARKS.md)."""
     l0 = 1.5e-4
     liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=5.75e-6,
                        surface_tension=10.66e-3)
     scene = mps.Scene(dim=2, spacing=l0)
     scene.tank((0.0, 0.0), (30 * l0, 34 * l0))
     scene.block(liquid, (0.0, 0.0), (30 * l0, 30 * l0))
-    scene.bubble(GAS, center=(15 * l0, 8 * l0), radius=1.5 * l0)
+    scene.bubble(GAS, center=(15 * l0, 8 * l0), radius=2.5 * l0)
     scene.gravity = (0.0, -9.81)
     sim = mps.Simulation(scene, dt=1e-5, source_term="mixed")
     s0 = sim.state()
     is_gas, fluid = vb.gas_state(s0)
     gas = np.flatnonzero(is_gas)
-    distance = np.linalg.norm(s0["position"][gas] - s0["position"][gas[0]], axis=1)
-    lone = gas[np.argsort(distance, kind="stable")[:kept]]   # the first and its nearest
+    first = gas[np.argmin(np.linalg.norm(s0["position"][gas] - (15 * l0, 8 * l0), axis=1))]
+    sites = s0["position"][first] + l0 * np.array(LONE_SETS[kept], float)
+    lone = np.array([gas[np.argmin(np.linalg.norm(s0["position"][gas] - x, axis=1))]
+                     for x in sites])
+    assert np.allclose(s0["position"][lone], sites)
+    kept = len(lone)
     back = is_gas.copy()
     back[lone] = False   # the bubble's other particles become liquid
     for field, value in ((sim.particles.fluid, 0), (sim.particles.density, liquid.density),

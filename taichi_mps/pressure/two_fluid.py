@@ -288,7 +288,9 @@ class TwoFluidCoupling:
         """The fluid each particle acts as in this step's coupling: its own, except lone
         gas, which acts as liquid (see the docstring): a gas particle with less gas within
         re_n at the last assembly than one neighbour at l0 gives, or in a cluster of fewer
-        than 2^dim gas particles (gas particles within re_n of each other, lone or not)."""
+        than 2^dim gas particles that are not lone by that sum (within re_n of each other:
+        a particle whose gas neighbours are all lone would be gas with no gas to solve
+        with)."""
         n = self.p.count[None]
         ti.loop_config(serialize=True)
         for i in range(n):
@@ -296,25 +298,30 @@ class TwoFluidCoupling:
             self.cluster_size[i] = 0
         ti.loop_config(serialize=True)
         for i in range(n):
-            if self.is_gas_particle(i):
+            if self._gas_around_it(i):
                 unused = 0
                 self.nb.for_each(i, self.re_n, self._cluster, unused)
         ti.loop_config(serialize=True)
         for i in range(n):
-            if self.is_gas_particle(i):
+            if self._gas_around_it(i):
                 self.cluster_size[self._root(i)] += 1
         ti.loop_config(serialize=True)
         for i in range(n):
             phase = self.p.fluid[i]
             if self.is_gas_particle(i):
-                if self.gas_around[i] < self.lone_below \
+                if not self._gas_around_it(i) \
                         or self.cluster_size[self._root(i)] < self.fewest_gas:
                     phase = ti.cast(self.liquid, ti.i8)
             self.phase[i] = phase
 
     @ti.func
+    def _gas_around_it(self, i):
+        """i is gas with at least one neighbour at l0's worth of gas within re_n."""
+        return self.is_gas_particle(i) and self.gas_around[i] >= self.lone_below
+
+    @ti.func
     def _cluster(self, i, j, rij, r, unused: ti.template()):
-        if self.is_gas_particle(j):
+        if self._gas_around_it(j):
             self._union(i, j)
 
     @ti.func
