@@ -110,9 +110,13 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   that had stopped at 0.1356 and 0.1013 s (BENCHMARKS.md).
 - *Lone gas*: a gas particle with less gas within re_n than one neighbour at l0 gives
   (sum w < w(l0), at the last assembly: alone, or at the end of a one-particle chain),
-  or in a cluster of fewer than 2^dim gas particles (gas within re_n of each other, lone
-  or not; 2^dim is the fewest lattice sites the smallest bubble a scene builds, R = 1.5
-  l0, holds), is no bubble the resolution can carry. Its gas row has little or no gas
+  or in a cluster of fewer than 2^dim gas particles that are not lone by that sum (within
+  re_n of each other; 2^dim is the fewest lattice sites the smallest bubble a scene
+  builds, R = 1.5 l0, holds), is no bubble the resolution can carry. (While lone
+  particles counted in the cluster, a particle whose gas neighbours were all lone stayed
+  gas with no gas to solve with: no row in either solve, its pressure frozen at -22.7 Pa
+  while the liquid closed on it; the paper-resolution ellipsoidal rise stopped on it at
+  t = 0.14 s, BENCHMARKS.md.) Its gas row has little or no gas
   to hold its pressure against, the liquid being a wall to it: left alone it was a p = 0
   hole inside the liquid, which collapsed into it (a still tank: n = 2.2 n0,
   tests/test_two_phase.py), or its own compression set its pressure (the 81:1 rise
