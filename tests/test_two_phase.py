@@ -231,8 +231,8 @@ LONE_SETS = {   # lattice offsets (in l0) of the gas particles kept
 }
 
 
-@pytest.mark.parametrize("kept", sorted(LONE_SETS))
-def test_lone_gas_moves_with_the_liquid(kept):
+@pytest.mark.parametrize("lone_set", sorted(LONE_SETS))
+def test_lone_gas_moves_with_the_liquid(lone_set):
     """One, two or three gas particles alone in a still tank of the ellipsoidal case's
     liquid (as gas shed from a rising bubble is), or a star of four whose centre alone
     has gas round it: they act as liquid in the coupling (pressure/two_fluid.py), so they
@@ -258,7 +258,7 @@ def test_lone_gas_moves_with_the_liquid(kept):
     is_gas, fluid = vb.gas_state(s0)
     gas = np.flatnonzero(is_gas)
     first = gas[np.argmin(np.linalg.norm(s0["position"][gas] - (15 * l0, 8 * l0), axis=1))]
-    sites = s0["position"][first] + l0 * np.array(LONE_SETS[kept], float)
+    sites = s0["position"][first] + l0 * np.array(LONE_SETS[lone_set], float)
     lone = np.array([gas[np.argmin(np.linalg.norm(s0["position"][gas] - x, axis=1))]
                      for x in sites])
     assert np.allclose(s0["position"][lone], sites)
