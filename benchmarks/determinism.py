@@ -15,10 +15,11 @@ import hashlib
 import json
 import os
 import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
+
+from fresh_process import run_worker
 
 SCENE = Path(__file__).resolve().parent.parent / "scenes" / "dam_break.py"
 WARMUP = 20
@@ -52,10 +53,8 @@ def main(argv=None) -> int:
         return 0
     results = {}
     for mode in ("default", "deterministic"):
-        out = subprocess.run([sys.executable, __file__, "--worker", mode, "--resolution",
-                              str(args.resolution), "--steps", str(args.steps)],
-                             capture_output=True, text=True, check=True)
-        results[mode] = json.loads(out.stdout.strip().splitlines()[-1])
+        results[mode] = run_worker(__file__, [mode, "--resolution", str(args.resolution),
+                                              "--steps", str(args.steps)])
     d, s = results["default"], results["deterministic"]
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}")

@@ -18,11 +18,12 @@ import argparse
 import ast
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from fresh_process import run_worker
 
 TESTS = Path(__file__).resolve().parent.parent / "tests"
 
@@ -73,11 +74,9 @@ def main() -> int:
         print(f"| cache | instance | build [s] | first step [s] | {args.steps} steps [s] |")
         print("|---|---|---|---|---|")
         for label in ("empty", "from the first run"):
-            out = subprocess.run([sys.executable, __file__, "--worker", "--instances",
-                                  str(args.instances), "--steps", str(args.steps),
-                                  *(f"--taichi={t}" for t in args.taichi)],
-                                 env=env, capture_output=True, text=True, check=True).stdout
-            rows = json.loads(out.strip().splitlines()[-1])
+            rows = run_worker(__file__, ["--instances", str(args.instances), "--steps",
+                                         str(args.steps), *(f"--taichi={t}" for t in args.taichi)],
+                              env=env)
             for r in rows:
                 print(f"| {label} | {r['instance']} | {r['build']:.2f} | {r['first_step']:.2f} "
                       f"| {r['steps']:.2f} |")
