@@ -42,7 +42,9 @@ class Numerics:
     relaxation: float = 0.2          # Eq. (4) source scaled by it (Koshizuka's textbook code)
     compressibility: float = 0.45e-9 # 1/Pa, kappa: adds kappa p / dt^2 to the PPE (water)
     mixed_beta: float = 0.6          # Eq. (3) beta
-    mixed_gamma: float = 0.003       # Eq. (3) gamma
+    mixed_gamma: float = 0.003       # Eq. (3) gamma: the share of n* - n0 restored per step
+    mixed_relaxation_time: float = 0.0  # s; > 0: Eq. (3)'s gamma = (2 - beta) dt / this, a
+    #                                     rate in time instead of a share per step (source.py)
     divergence_gamma: float = 0.0    # density correction of the "divergence" source
     solver: str = "cg"               # "cg" (Jacobi-preconditioned CG) | "jacobi" | "direct"
     #                                  (scipy sparse LU each step: a slow reference)
@@ -77,6 +79,7 @@ class Numerics:
         "compressibility": (0.0, 1e-3),
         "mixed_beta": (0.0, 1.0),
         "mixed_gamma": (0.0, 1.0),
+        "mixed_relaxation_time": (0.0, 100.0),
         "divergence_gamma": (0.0, 1.0),
         "tolerance": (1e-14, 0.5),
         "max_iterations": (1, 10_000_000),
@@ -173,6 +176,13 @@ def check_time_step(dt: float, spacing: float, max_viscosity: float, num: Numeri
                 f"dt = {dt:g} s exceeds the viscous limit {num.viscous_limit} l0^2/nu = {limit:.3g} s"
                 f" (l0 = {spacing:g} m, nu = {max_viscosity:g} m^2/s)"
             )
+    tau = num.mixed_relaxation_time
+    if num.source_term == "mixed" and tau > 0 and (2.0 - num.mixed_beta) * dt / tau > num.mixed_beta:
+        raise ValueError(
+            f"dt = {dt:g} s with mixed_relaxation_time = {tau:g} s gives Eq. (3) a gamma = "
+            f"(2 - beta) dt / tau above beta = {num.mixed_beta}: mixed_relaxation_time must be "
+            f"at least {(2.0 - num.mixed_beta) * dt / num.mixed_beta:.3g} s at this dt"
+        )
 
 
 def check_capillary_time_step(dt: float, spacing: float, fluids) -> None:

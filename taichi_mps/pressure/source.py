@@ -29,6 +29,14 @@ net coefficient on n - n0 is gamma + beta - 1 < 0), an instability; the implicit
 form keeps a weak restoring term gamma (n* - n0) and is stable (the recurrence's
 roots for a resting particle are 0.997 and 0.287).
 
+gamma is a share per step, so the rate at which it restores n0, gamma / ((2 - beta) dt),
+grows as dt shrinks, and with it the velocity it leaves, ~ gamma (n* - n0)/n0 l0 / dt.
+With numerics.mixed_relaxation_time = tau > 0, gamma = (2 - beta) dt / tau instead: the
+density error decays over the time tau whatever the step. Why: in the coarse ellipsoidal
+rise (l0 = 4e-4 m) the fixed gamma = 0.003 shed 20 gas particles at dt = 1e-4 s and 95
+at 2e-5 s; with gamma scaled to the same tau (46.7 ms), dt = 2e-5 s gave the rise
+velocity of dt = 1e-4 s to 0.1% (BENCHMARKS.md).
+
 n^k is the number density at the start of the step. Since r* = r^k + dt u* exactly,
 each pair's r^k_ij is recovered from r*_ij as r*_ij - dt (u*_j - u*_i), so n^k comes
 out of the same neighbour pass as n* at no extra loop.
@@ -63,6 +71,7 @@ class MixedSource:
     def __init__(self, particles, lattice, numerics):
         self.n0 = lattice.n0
         self.beta, self.gamma = numerics.mixed_beta, numerics.mixed_gamma
+        self.relaxation_time = numerics.mixed_relaxation_time   # 0: gamma per step
         # n^{k-1}: the start-of-step density of the previous step; < 0 before the first.
         self.previous = ti.field(REAL, particles.capacity)
         self.previous.fill(-1.0)
@@ -74,6 +83,8 @@ class MixedSource:
             n_prev = n_start
         self.previous[i] = n_start
         b, g = self.beta, self.gamma
+        if ti.static(self.relaxation_time > 0.0):
+            g = (2.0 - b) * dt / self.relaxation_time
         s = (
             (1.0 - b) * (n_star - 2.0 * n_start + n_prev)
             + (b - g) * (n_star - n_start)
