@@ -17,6 +17,15 @@ d = sqrt(Eo sigma / (g (rho_l - rho_g))):
 
 The paper's resolution is l0 = 2e-4 m, dt = 1e-5 s (~43 000 particles).
 ``gas_density`` changes the density ratio (stability cases).
+
+Eq. (3)'s density term restores n0 over a fixed time, RELAXATION_TIME, not over a fixed
+number of steps. The paper's gamma = 0.003 per step is a time of 4.7 ms at its dt = 1e-5
+s but 47 ms at 1e-4 s. At l0 = 4e-4 m, the coarse bubble broke up at dt = 1e-5 s with
+gamma per step (199 particles shed, against 20 at 1e-4 s). With the time fixed, its rise
+velocity stayed within 2% from dt = 1e-4 to 1e-5 s (BENCHMARKS.md). The value chosen
+is what gamma = 0.003 gives at dt = 4e-5 s. That dt is the one at which the README's l0 =
+2.5e-4 m runs were made, so those runs stand. ``--set mixed_relaxation_time=0`` goes back
+to gamma per step.
 """
 
 import math
@@ -32,6 +41,7 @@ CASES = {
                    "surface_tension": 3.0e-3, "eotvos": 45.0},
 }
 GAS_DENSITY, GAS_VISCOSITY = 1.25, 1.44e-5
+RELAXATION_TIME = (2.0 - 0.6) * 4.0e-5 / 0.003   # s, (2 - beta) dt / gamma: 18.7 ms
 WIDTH, DEPTH = 0.036, 0.048
 
 PARAMETERS = {"case": "ellipsoidal", "spacing": 2.0e-4, "dt": 1.0e-5,
@@ -64,7 +74,7 @@ def build(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, gas_density=GAS_DENSITY
     y0 = center_height or max(0.010, 0.5 * d + 0.004)
     scene.bubble(gas, center=(0.5 * WIDTH, y0), radius=0.5 * d)
     scene.gravity = (0.0, -9.81)
-    return scene, {"dt": dt, "source_term": "mixed"}
+    return scene, {"dt": dt, "source_term": "mixed", "mixed_relaxation_time": RELAXATION_TIME}
 
 
 if __name__ == "__main__":

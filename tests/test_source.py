@@ -48,3 +48,21 @@ def test_a_relaxation_time_too_short_for_the_step_is_refused():
                 lo=(0.0, 0.0), hi=(0.1, 0.05))
     with pytest.raises(ValueError, match="mixed_relaxation_time must be at least"):
         mps.Simulation(scene, dt=1e-3, source_term="mixed", mixed_relaxation_time=1e-3)
+
+
+def test_the_bubble_rise_scene_keeps_its_l0_2_5e_4_runs_and_fixes_the_time():
+    """scenes/bubble_rise.py sets the time the paper's gamma gives at dt = 4e-5 s, the
+    step of the README's l0 = 2.5e-4 m runs: the same source there, the same rate at the
+    paper's dt = 1e-5 s."""
+    from pathlib import Path
+
+    from taichi_mps.cli import load_scene_module
+
+    module = load_scene_module(Path(__file__).parents[1] / "scenes" / "bubble_rise.py")
+    _, numerics = module.build(spacing=1e-3, dt=1e-5)
+    source = _source(mixed_relaxation_time=numerics["mixed_relaxation_time"])
+    n = 1.02 * N0
+    assert _resting_source(source, n, 4e-5) == pytest.approx(
+        _resting_source(_source(), n, 4e-5), rel=1e-12)
+    assert _resting_source(source, n, 1e-5) * 1e-5 == pytest.approx(
+        _resting_source(source, n, 4e-5) * 4e-5, rel=1e-12)

@@ -33,9 +33,9 @@ gamma is a share per step, so the rate at which it restores n0, gamma / ((2 - be
 grows as dt shrinks, and with it the velocity it leaves, ~ gamma (n* - n0)/n0 l0 / dt.
 With numerics.mixed_relaxation_time = tau > 0, gamma = (2 - beta) dt / tau instead: the
 density error decays over the time tau whatever the step. Why: in the coarse ellipsoidal
-rise (l0 = 4e-4 m) the fixed gamma = 0.003 shed 20 gas particles at dt = 1e-4 s and 95
-at 2e-5 s; with gamma scaled to the same tau (46.7 ms), dt = 2e-5 s gave the rise
-velocity of dt = 1e-4 s to 0.1% (BENCHMARKS.md).
+rise (l0 = 4e-4 m) the fixed gamma = 0.003 shed 20 gas particles at dt = 1e-4 s, 95 at
+2e-5 s and 199 at 1e-5 s, where the bubble broke up; with gamma scaled to the same tau
+(46.7 ms), the rise velocity stayed within 2% from dt = 1e-4 to 1e-5 s (BENCHMARKS.md).
 
 n^k is the number density at the start of the step. Since r* = r^k + dt u* exactly,
 each pair's r^k_ij is recovered from r*_ij as r*_ij - dt (u*_j - u*_i), so n^k comes
