@@ -41,7 +41,8 @@ CASES = {
                    "surface_tension": 3.0e-3, "eotvos": 45.0},
 }
 GAS_DENSITY, GAS_VISCOSITY = 1.25, 1.44e-5
-RELAXATION_TIME = (2.0 - 0.6) * 4.0e-5 / 0.003   # s, (2 - beta) dt / gamma: 18.7 ms
+# s, (2 - beta) dt / gamma at dt = 4e-5 s: 18.7 ms
+RELAXATION_TIME = (2.0 - mps.Numerics.mixed_beta) * 4.0e-5 / mps.Numerics.mixed_gamma
 WIDTH, DEPTH = 0.036, 0.048
 
 PARAMETERS = {"case": "ellipsoidal", "spacing": 2.0e-4, "dt": 1.0e-5,
