@@ -21,8 +21,8 @@ The paper's resolution is l0 = 2e-4 m, dt = 1e-5 s (~43 000 particles).
 Eq. (3)'s density term restores n0 over a fixed time, RELAXATION_TIME, not over a fixed
 number of steps. The paper's gamma = 0.003 per step is a time of 4.7 ms at its dt = 1e-5
 s but 47 ms at 1e-4 s. At l0 = 4e-4 m, the coarse bubble broke up at dt = 1e-5 s with
-gamma per step (199 particles shed, against 20 at 1e-4 s). With the time fixed, its rise
-velocity stayed within 2% from dt = 1e-4 to 1e-5 s (BENCHMARKS.md). The value chosen
+gamma per step (199 particles shed, against 20 at 1e-4 s). With the time fixed (at 46.7 ms),
+its rise velocity stayed within 2% from dt = 1e-4 to 1e-5 s (BENCHMARKS.md). The value chosen
 is what gamma = 0.003 gives at dt = 4e-5 s. That dt is the one at which the README's l0 =
 2.5e-4 m runs were made, so those runs stand. ``--set mixed_relaxation_time=0`` goes back
 to gamma per step.
