@@ -1,0 +1,101 @@
+"""What a smaller time step changes in the rising bubble's pressure (BENCHMARKS.md, "What
+grows at small steps").
+
+Runs the ellipsoidal case of scenes/bubble_rise.py (coarse, l0 = 4e-4 m, by default at
+the relaxation time of 46.7 ms at which its rise velocity held from dt = 1e-4 to 1e-5 s)
+and, after every pressure correction, reads:
+
+- the gas's mean pressure (the bubble's level), per window its spread about a cubic fit
+  and its mean step-to-step change, and over the run its strongest frequency;
+- the roughness of the liquid's pressure: the rms of p_i - p^_i (p^_i the smallest
+  pressure i's gradient sees, pressure/gradient.py) over the liquid with gas within
+  re_laplacian, and over the liquid away from the gas and the free surface.
+
+    python benchmarks/bubble_step_noise.py [--dt 1e-5] [--until 0.015] [--window 0.0025]
+        [--spacing 4e-4] [--surface-tension SIGMA] [--set key=value ...]
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import taichi_mps as mps
+from taichi_mps.cli import _value, load_scene_module
+from taichi_mps.particles import Kind
+
+SCENE = Path(__file__).resolve().parents[1] / "scenes" / "bubble_rise.py"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dt", type=float, default=1e-5)
+    ap.add_argument("--until", type=float, default=0.015)
+    ap.add_argument("--window", type=float, default=0.0025)
+    ap.add_argument("--spacing", type=float, default=4e-4)
+    ap.add_argument("--surface-tension", type=float, default=None, metavar="SIGMA",
+                    help="the liquid's sigma [N/m] (the bubble keeps the case's diameter)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="numerics settings (mixed_relaxation_time is 0.0467 unless set)")
+    args = ap.parse_args(argv)
+    module = load_scene_module(SCENE)
+    diameter = module.bubble_diameter("ellipsoidal")
+    if args.surface_tension is not None:
+        module.CASES["ellipsoidal"] = {**module.CASES["ellipsoidal"],
+                                       "surface_tension": args.surface_tension}
+    scene, numerics = module.build(spacing=args.spacing, dt=args.dt, diameter=diameter)
+    numerics["mixed_relaxation_time"] = 0.0467
+    for pair in args.set:
+        key, _, text = pair.partition("=")
+        numerics[key] = _value(text)
+    sim = mps.Simulation(scene, **numerics)
+    p, coupling = sim.particles, sim.poisson.coupling
+    fluid = p.fluid.to_numpy()
+    times, levels, interface_rough, bulk_rough = [], [], [], []
+
+    correct = sim.gradient.correct
+
+    def correct_and_read(dt):
+        result = correct(dt)
+        n = p.count[None]
+        pressure = p.pressure.to_numpy()[:n]
+        rough = pressure - sim.gradient.p_hat.to_numpy()[:n]
+        liquid_phase = (p.kind.to_numpy()[:n] == Kind.FLUID) & (fluid[:n] == coupling.liquid)
+        gas = (p.kind.to_numpy()[:n] == Kind.FLUID) & (coupling.phase.to_numpy()[:n] == coupling.gas)
+        touches = coupling.touches_gas.to_numpy()[:n] == 1
+        inner = liquid_phase & ~touches & (p.free_surface.to_numpy()[:n] == 0)
+        times.append(sim.time)
+        levels.append(pressure[gas].mean())
+        interface_rough.append(np.sqrt(np.mean(rough[liquid_phase & touches] ** 2)))
+        bulk_rough.append(np.sqrt(np.mean(rough[inner] ** 2)))
+        return result
+
+    sim.gradient.correct = correct_and_read   # read after each step's correction
+    while not sim.reached(args.until):
+        sim.step()
+    t, level = np.array(times), np.array(levels)
+    sigma = module.CASES["ellipsoidal"]["surface_tension"]
+    print(f"dt = {args.dt:g} s, l0 = {args.spacing:g} m, sigma = {sigma:g} N/m, {numerics}")
+    print("| t [ms] | gas level [Pa] | its spread about a cubic [Pa] | mean step change [Pa] "
+          "| rms p - p^, liquid at the gas [Pa] | the same, inner liquid [Pa] |")
+    print("|---|---|---|---|---|---|")
+    for start in np.arange(0.0, args.until - 1e-12, args.window):
+        m = (t >= start) & (t < start + args.window)
+        if m.sum() < 5:
+            continue
+        fit = np.polyval(np.polyfit(t[m], level[m], 3), t[m])
+        print(f"| {start * 1e3:.1f}-{(start + args.window) * 1e3:.1f} | {level[m].mean():.2f} | "
+              f"{np.sqrt(np.mean((level[m] - fit) ** 2)):.3f} | "
+              f"{np.mean(np.abs(np.diff(level[m]))):.3f} | "
+              f"{np.mean(np.array(interface_rough)[m]):.3f} | {np.mean(np.array(bulk_rough)[m]):.3f} |")
+    wobble = level - np.polyval(np.polyfit(t, level, 3), t)
+    spectrum = np.abs(np.fft.rfft(wobble * np.hanning(len(wobble))))
+    frequency = np.fft.rfftfreq(len(wobble), args.dt)
+    print(f"the level's strongest frequency: {frequency[1:][np.argmax(spectrum[1:])]:.0f} Hz "
+          f"(resolution {frequency[1]:.0f} Hz)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
