@@ -61,8 +61,9 @@ def main(argv=None) -> int:
         n = p.count[None]
         pressure = p.pressure.to_numpy()[:n]
         rough = pressure - sim.gradient.p_hat.to_numpy()[:n]
-        liquid_phase = (p.kind.to_numpy()[:n] == Kind.FLUID) & (fluid[:n] == coupling.liquid)
-        gas = (p.kind.to_numpy()[:n] == Kind.FLUID) & (coupling.phase.to_numpy()[:n] == coupling.gas)
+        moving = p.kind.to_numpy()[:n] == Kind.FLUID
+        liquid_phase = moving & (fluid[:n] == coupling.liquid)
+        gas = moving & (coupling.phase.to_numpy()[:n] == coupling.gas)
         touches = coupling.touches_gas.to_numpy()[:n] == 1
         inner = liquid_phase & ~touches & (p.free_surface.to_numpy()[:n] == 0)
         times.append(sim.time)
