@@ -3,13 +3,16 @@ grows at small steps").
 
 Runs the ellipsoidal case of scenes/bubble_rise.py (coarse, l0 = 4e-4 m, by default at
 the relaxation time of 46.7 ms at which its rise velocity held from dt = 1e-4 to 1e-5 s)
-and, after every pressure correction, reads:
+and, after every step, reads:
 
 - the gas's mean pressure (the bubble's level), per window its spread about a cubic fit
   and its mean step-to-step change, and over the run its strongest frequency;
 - the roughness of the liquid's pressure: the rms of p_i - p^_i (p^_i the smallest
   pressure i's gradient sees, pressure/gradient.py) over the liquid with gas within
-  re_laplacian, and over the liquid away from the gas and the free surface.
+  re_laplacian, and over the liquid away from the gas and the free surface;
+- the rate at which those rows' number density changed over the step's explicit stage,
+  (n* - n^k) / (n0 dt) (n* as the PPE assembled it, n^k what Eq. (3)'s source kept as
+  the step's start), rms over the same two groups.
 
     python benchmarks/bubble_step_noise.py [--dt 1e-5] [--until 0.015] [--window 0.0025]
         [--spacing 4e-4] [--surface-tension SIGMA] [--set key=value ...]
@@ -26,6 +29,7 @@ from taichi_mps.cli import _value, load_scene_module
 from taichi_mps.particles import Kind
 
 SCENE = Path(__file__).resolve().parents[1] / "scenes" / "bubble_rise.py"
+TIME = 0.0467   # s, Eq. (3)'s relaxation time of BENCHMARKS.md's step tables
 
 
 def main(argv=None) -> int:
@@ -37,7 +41,7 @@ def main(argv=None) -> int:
     ap.add_argument("--surface-tension", type=float, default=None, metavar="SIGMA",
                     help="the liquid's sigma [N/m] (the bubble keeps the case's diameter)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                    help="numerics settings (mixed_relaxation_time is 0.0467 unless set)")
+                    help=f"numerics settings (mixed_relaxation_time is {TIME} unless set)")
     args = ap.parse_args(argv)
     module = load_scene_module(SCENE)
     diameter = module.bubble_diameter("ellipsoidal")
@@ -45,42 +49,42 @@ def main(argv=None) -> int:
         module.CASES["ellipsoidal"] = {**module.CASES["ellipsoidal"],
                                        "surface_tension": args.surface_tension}
     scene, numerics = module.build(spacing=args.spacing, dt=args.dt, diameter=diameter)
-    numerics["mixed_relaxation_time"] = 0.0467
+    numerics["mixed_relaxation_time"] = TIME
     for pair in args.set:
         key, _, text = pair.partition("=")
         numerics[key] = _value(text)
     sim = mps.Simulation(scene, **numerics)
-    p, coupling = sim.particles, sim.poisson.coupling
+    p, coupling, start_density = sim.particles, sim.poisson.coupling, sim.poisson.source.previous
     fluid = p.fluid.to_numpy()
-    times, levels, interface_rough, bulk_rough = [], [], [], []
+    n0, dt = sim.lattice.n0, sim.dt
+    rows = []   # per step: t at its start, level, roughness and rate at the gas and inner
 
-    correct = sim.gradient.correct
+    def rms(values, where):
+        return np.sqrt(np.mean(values[where] ** 2))
 
-    def correct_and_read(dt):
-        result = correct(dt)
+    while not sim.reached(args.until):
+        start = sim.time
+        sim.step()
+        # what the step left: its pressure, p^ and the coupling's classification
         n = p.count[None]
         pressure = p.pressure.to_numpy()[:n]
         rough = pressure - sim.gradient.p_hat.to_numpy()[:n]
+        rate = (p.number_density.to_numpy()[:n] - start_density.to_numpy()[:n]) / (n0 * dt)
         moving = p.kind.to_numpy()[:n] == Kind.FLUID
-        liquid_phase = moving & (fluid[:n] == coupling.liquid)
+        liquid = moving & (fluid[:n] == coupling.liquid)
         gas = moving & (coupling.phase.to_numpy()[:n] == coupling.gas)
         touches = coupling.touches_gas.to_numpy()[:n] == 1
-        inner = liquid_phase & ~touches & (p.free_surface.to_numpy()[:n] == 0)
-        times.append(sim.time)
-        levels.append(pressure[gas].mean())
-        interface_rough.append(np.sqrt(np.mean(rough[liquid_phase & touches] ** 2)))
-        bulk_rough.append(np.sqrt(np.mean(rough[inner] ** 2)))
-        return result
-
-    sim.gradient.correct = correct_and_read   # read after each step's correction
-    while not sim.reached(args.until):
-        sim.step()
-    t, level = np.array(times), np.array(levels)
+        at_gas = liquid & touches
+        inner = liquid & ~touches & (p.free_surface.to_numpy()[:n] == 0)
+        rows.append((start, pressure[gas].mean(), rms(rough, at_gas), rms(rough, inner),
+                     rms(rate, at_gas), rms(rate, inner)))
+    t, level, rough_at_gas, rough_inner, rate_at_gas, rate_inner = np.array(rows).T
     sigma = module.CASES["ellipsoidal"]["surface_tension"]
     print(f"dt = {args.dt:g} s, l0 = {args.spacing:g} m, sigma = {sigma:g} N/m, {numerics}")
     print("| t [ms] | gas level [Pa] | its spread about a cubic [Pa] | mean step change [Pa] "
-          "| rms p - p^, liquid at the gas [Pa] | the same, inner liquid [Pa] |")
-    print("|---|---|---|---|---|---|")
+          "| rms p - p^, liquid at the gas [Pa] | the same, inner liquid [Pa] "
+          "| rms (n* - n^k)/(n0 dt), at the gas [1/s] | the same, inner [1/s] |")
+    print("|---|---|---|---|---|---|---|---|")
     for start in np.arange(0.0, args.until - 1e-12, args.window):
         m = (t >= start) & (t < start + args.window)
         if m.sum() < 5:
@@ -89,7 +93,8 @@ def main(argv=None) -> int:
         print(f"| {start * 1e3:.1f}-{(start + args.window) * 1e3:.1f} | {level[m].mean():.2f} | "
               f"{np.sqrt(np.mean((level[m] - fit) ** 2)):.3f} | "
               f"{np.mean(np.abs(np.diff(level[m]))):.3f} | "
-              f"{np.mean(np.array(interface_rough)[m]):.3f} | {np.mean(np.array(bulk_rough)[m]):.3f} |")
+              f"{rough_at_gas[m].mean():.3f} | {rough_inner[m].mean():.3f} | "
+              f"{rate_at_gas[m].mean():.3g} | {rate_inner[m].mean():.3g} |")
     wobble = level - np.polyval(np.polyfit(t, level, 3), t)
     spectrum = np.abs(np.fft.rfft(wobble * np.hanning(len(wobble))))
     frequency = np.fft.rfftfreq(len(wobble), args.dt)
