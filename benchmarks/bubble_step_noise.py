@@ -12,10 +12,17 @@ and, after every step, reads:
   re_laplacian, and over the liquid away from the gas and the free surface;
 - the rate at which those rows' number density changed over the step's explicit stage,
   (n* - n^k) / (n0 dt) (n* as the PPE assembled it, n^k what Eq. (3)'s source kept as
-  the step's start), rms over the same two groups.
+  the step's start), rms over the same two groups;
+- the gas's rise velocity (of its centroid), and the work its level does on the liquid,
+  sum L dV over the window, L and the bubble's volume V (sum l0^2 n0 / n* over the gas)
+  each taken about its cubic fit: above 0 the gas spring pumps the ringing, below 0 it
+  absorbs it.
+
+``--gravity 0`` leaves the bubble at rest: the ringing the start's Laplace jump excites
+then decays, and its spread per window gives the scheme's damping of the mode.
 
     python benchmarks/bubble_step_noise.py [--dt 1e-5] [--until 0.015] [--window 0.0025]
-        [--spacing 4e-4] [--surface-tension SIGMA] [--set key=value ...]
+        [--spacing 4e-4] [--surface-tension SIGMA] [--gravity G] [--set key=value ...]
 """
 
 import argparse
@@ -40,6 +47,8 @@ def main(argv=None) -> int:
     ap.add_argument("--spacing", type=float, default=4e-4)
     ap.add_argument("--surface-tension", type=float, default=None, metavar="SIGMA",
                     help="the liquid's sigma [N/m] (the bubble keeps the case's diameter)")
+    ap.add_argument("--gravity", type=float, default=None, metavar="G",
+                    help="|g| [m/s^2] (the scene's 9.81 unless set)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help=f"numerics settings (mixed_relaxation_time is {TIME} unless set)")
     args = ap.parse_args(argv)
@@ -50,6 +59,8 @@ def main(argv=None) -> int:
                                        "surface_tension": args.surface_tension}
     scene, numerics = module.build(spacing=args.spacing, dt=args.dt, diameter=diameter)
     numerics["mixed_relaxation_time"] = TIME
+    if args.gravity is not None:
+        scene.gravity = (0.0, -args.gravity)
     for pair in args.set:
         key, _, text = pair.partition("=")
         numerics[key] = _value(text)
@@ -57,7 +68,8 @@ def main(argv=None) -> int:
     p, coupling, start_density = sim.particles, sim.poisson.coupling, sim.poisson.source.previous
     fluid = p.fluid.to_numpy()
     n0, dt = sim.lattice.n0, sim.dt
-    rows = []   # per step: t at its start, level, roughness and rate at the gas and inner
+    rows = []   # per step: t at its start, level, roughness and rate at the gas and inner,
+    #             the gas's volume and height
 
     def rms(values, where):
         return np.sqrt(np.mean(values[where] ** 2))
@@ -76,25 +88,36 @@ def main(argv=None) -> int:
         touches = coupling.touches_gas.to_numpy()[:n] == 1
         at_gas = liquid & touches
         inner = liquid & ~touches & (p.free_surface.to_numpy()[:n] == 0)
+        volume = np.sum(n0 / p.number_density.to_numpy()[:n][gas])   # in l0^2
+        height = p.position.to_numpy()[:n][gas, 1].mean()
         rows.append((start, pressure[gas].mean(), rms(rough, at_gas), rms(rough, inner),
-                     rms(rate, at_gas), rms(rate, inner)))
-    t, level, rough_at_gas, rough_inner, rate_at_gas, rate_inner = np.array(rows).T
+                     rms(rate, at_gas), rms(rate, inner), volume, height))
+    t, level, rough_at_gas, rough_inner, rate_at_gas, rate_inner, volume, height = \
+        np.array(rows).T
+    rise = np.gradient(height, t)
+    area = args.spacing ** 2
     sigma = module.CASES["ellipsoidal"]["surface_tension"]
     print(f"dt = {args.dt:g} s, l0 = {args.spacing:g} m, sigma = {sigma:g} N/m, {numerics}")
     print("| t [ms] | gas level [Pa] | its spread about a cubic [Pa] | mean step change [Pa] "
           "| rms p - p^, liquid at the gas [Pa] | the same, inner liquid [Pa] "
-          "| rms (n* - n^k)/(n0 dt), at the gas [1/s] | the same, inner [1/s] |")
-    print("|---|---|---|---|---|---|---|---|")
+          "| rms (n* - n^k)/(n0 dt), at the gas [1/s] | the same, inner [1/s] "
+          "| rise velocity [m/s] | sum L dV [uJ/m] |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    def about_cubic(values, m):
+        return values[m] - np.polyval(np.polyfit(t[m], values[m], 3), t[m])
+
     for start in np.arange(0.0, args.until - 1e-12, args.window):
         m = (t >= start) & (t < start + args.window)
         if m.sum() < 5:
             continue
-        fit = np.polyval(np.polyfit(t[m], level[m], 3), t[m])
+        ring, breathing = about_cubic(level, m), about_cubic(volume, m) * area
+        work = np.sum(ring[:-1] * np.diff(breathing))
         print(f"| {start * 1e3:.1f}-{(start + args.window) * 1e3:.1f} | {level[m].mean():.2f} | "
-              f"{np.sqrt(np.mean((level[m] - fit) ** 2)):.3f} | "
+              f"{np.sqrt(np.mean(ring ** 2)):.3f} | "
               f"{np.mean(np.abs(np.diff(level[m]))):.3f} | "
               f"{rough_at_gas[m].mean():.3f} | {rough_inner[m].mean():.3f} | "
-              f"{rate_at_gas[m].mean():.3g} | {rate_inner[m].mean():.3g} |")
+              f"{rate_at_gas[m].mean():.3g} | {rate_inner[m].mean():.3g} | "
+              f"{rise[m].mean():.4f} | {work * 1e6:.3g} |")
     wobble = level - np.polyval(np.polyfit(t, level, 3), t)
     spectrum = np.abs(np.fft.rfft(wobble * np.hanning(len(wobble))))
     frequency = np.fft.rfftfreq(len(wobble), args.dt)
