@@ -103,6 +103,7 @@ def main(argv=None) -> int:
           "| rms (n* - n^k)/(n0 dt), at the gas [1/s] | the same, inner [1/s] "
           "| rise velocity [m/s] | sum L dV [uJ/m] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
+
     def about_cubic(values, m):
         return values[m] - np.polyval(np.polyfit(t[m], values[m], 3), t[m])
 
