@@ -88,14 +88,13 @@ def main(argv=None) -> int:
         touches = coupling.touches_gas.to_numpy()[:n] == 1
         at_gas = liquid & touches
         inner = liquid & ~touches & (p.free_surface.to_numpy()[:n] == 0)
-        volume = np.sum(n0 / p.number_density.to_numpy()[:n][gas])   # in l0^2
+        volume = np.sum(n0 / p.number_density.to_numpy()[:n][gas]) * args.spacing ** 2
         height = p.position.to_numpy()[:n][gas, 1].mean()
         rows.append((start, pressure[gas].mean(), rms(rough, at_gas), rms(rough, inner),
                      rms(rate, at_gas), rms(rate, inner), volume, height))
     t, level, rough_at_gas, rough_inner, rate_at_gas, rate_inner, volume, height = \
         np.array(rows).T
     rise = np.gradient(height, t)
-    area = args.spacing ** 2
     sigma = module.CASES["ellipsoidal"]["surface_tension"]
     print(f"dt = {args.dt:g} s, l0 = {args.spacing:g} m, sigma = {sigma:g} N/m, {numerics}")
     print("| t [ms] | gas level [Pa] | its spread about a cubic [Pa] | mean step change [Pa] "
@@ -111,7 +110,7 @@ def main(argv=None) -> int:
         m = (t >= start) & (t < start + args.window)
         if m.sum() < 5:
             continue
-        ring, breathing = about_cubic(level, m), about_cubic(volume, m) * area
+        ring, breathing = about_cubic(level, m), about_cubic(volume, m)
         work = np.sum(ring[:-1] * np.diff(breathing))
         print(f"| {start * 1e3:.1f}-{(start + args.window) * 1e3:.1f} | {level[m].mean():.2f} | "
               f"{np.sqrt(np.mean(ring ** 2)):.3f} | "
@@ -119,7 +118,7 @@ def main(argv=None) -> int:
               f"{rough_at_gas[m].mean():.3f} | {rough_inner[m].mean():.3f} | "
               f"{rate_at_gas[m].mean():.3g} | {rate_inner[m].mean():.3g} | "
               f"{rise[m].mean():.4f} | {work * 1e6:.3g} |")
-    wobble = level - np.polyval(np.polyfit(t, level, 3), t)
+    wobble = about_cubic(level, slice(None))
     spectrum = np.abs(np.fft.rfft(wobble * np.hanning(len(wobble))))
     frequency = np.fft.rfftfreq(len(wobble), args.dt)
     print(f"the level's strongest frequency: {frequency[1:][np.argmax(spectrum[1:])]:.0f} Hz "
