@@ -11,8 +11,9 @@ and, after every step, reads:
   pressure i's gradient sees, pressure/gradient.py) over the liquid with gas within
   re_laplacian, and over the liquid away from the gas and the free surface;
 - the rate at which those rows' number density changed over the step's explicit stage,
-  (n* - n^k) / (n0 dt) (n* as the PPE assembled it, n^k what Eq. (3)'s source kept as
-  the step's start), rms over the same two groups;
+  (n* - n^k) / (n0 dt), both at re_number_density (n* as the PPE assembled it, n^k
+  counted here at the step's start: the source of the rows at the gas reads n at
+  re_interface_source, pressure/two_fluid.py), rms over the same two groups;
 - the gas's rise velocity (of its centroid), and the work its level does on the liquid,
   sum L dV over the window, L and the bubble's volume V (sum l0^2 n0 / n* over the gas)
   each taken about its cubic fit: above 0 the gas spring pumps the ringing, below 0 it
@@ -30,6 +31,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 import taichi_mps as mps
 from taichi_mps.cli import _value, load_scene_module
@@ -65,7 +67,7 @@ def main(argv=None) -> int:
         key, _, text = pair.partition("=")
         numerics[key] = _value(text)
     sim = mps.Simulation(scene, **numerics)
-    p, coupling, start_density = sim.particles, sim.poisson.coupling, sim.poisson.source.previous
+    p, coupling = sim.particles, sim.poisson.coupling
     fluid = p.fluid.to_numpy()
     n0, dt = sim.lattice.n0, sim.dt
     rows = []   # per step: t at its start, level, roughness and rate at the gas and inner,
@@ -74,14 +76,29 @@ def main(argv=None) -> int:
     def rms(values, where):
         return np.sqrt(np.mean(values[where] ** 2))
 
+    def number_density(position, present):
+        """n at re_number_density of the present particles (the scene's walls are
+        particle layers: no virtual wall sites to add)."""
+        index = np.flatnonzero(present)
+        x = position[index]
+        pairs = cKDTree(x).query_pairs(sim.lattice.re_n, output_type="ndarray")
+        w = sim.lattice.re_n / np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1) - 1.0
+        n = np.zeros(len(position))
+        np.add.at(n, index[pairs[:, 0]], w)
+        np.add.at(n, index[pairs[:, 1]], w)
+        return n
+
     while not sim.reached(args.until):
         start = sim.time
+        n = p.count[None]
+        start_density = number_density(p.position.to_numpy()[:n],
+                                       p.kind.to_numpy()[:n] != Kind.INACTIVE)
         sim.step()
         # what the step left: its pressure, p^ and the coupling's classification
         n = p.count[None]
         pressure = p.pressure.to_numpy()[:n]
         rough = pressure - sim.gradient.p_hat.to_numpy()[:n]
-        rate = (p.number_density.to_numpy()[:n] - start_density.to_numpy()[:n]) / (n0 * dt)
+        rate = (p.number_density.to_numpy()[:n] - start_density) / (n0 * dt)
         moving = p.kind.to_numpy()[:n] == Kind.FLUID
         liquid = moving & (fluid[:n] == coupling.liquid)
         gas = moving & (coupling.phase.to_numpy()[:n] == coupling.gas)
