@@ -68,6 +68,9 @@ class Numerics:
     viscous_limit: float = 0.2       # dt must satisfy dt <= viscous_limit l0^2 / nu_max
     neighbor_skin: float = 0.4       # l0; Verlet-list margin, rebuilt when a particle moves skin/2
     curvature_smoothing: int = 8     # passes over the interface curvature (surface_tension.py)
+    re_interface_source: float = 3.1  # l0; two fluids: the radius of the n* and n^k in the
+    #                                  PPE source of liquid rows with gas within re_laplacian
+    #                                  (pressure/poisson.py); re_number_density: as elsewhere
 
     RANGES = {
         "re_number_density": (1.5, 4.5),
@@ -93,6 +96,7 @@ class Numerics:
         "viscous_limit": (1e-3, 1.0),
         "neighbor_skin": (0.0, 2.0),
         "curvature_smoothing": (0, 64),
+        "re_interface_source": (1.5, 4.5),
     }
     CHOICES = {"source_term": SOURCE_TERMS, "solver": SOLVERS, "gradient": GRADIENTS}
 
@@ -132,7 +136,8 @@ class Numerics:
 
     @property
     def re_max(self) -> float:
-        return max(self.re_number_density, self.re_gradient, self.re_laplacian)
+        return max(self.re_number_density, self.re_gradient, self.re_laplacian,
+                   self.re_interface_source)
 
 
 @dataclass(frozen=True)
@@ -148,6 +153,8 @@ class LatticeConstants:
     asymmetry_flat: float  # its |sum_j w e_ij| (re_n, e_ij the unit vector to j)
     n0_grad: float     # at re_grad, the normaliser of Eq. (6)
     n0_lap: float      # at re_lap
+    re_iface: float    # the interface rows' source radius (re_interface_source)
+    n0_iface: float    # at re_iface
     lam: float         # lambda at re_lap [m^2]
 
     @classmethod
@@ -162,6 +169,8 @@ class LatticeConstants:
             asymmetry_flat=operators.flat_surface_asymmetry(dim, num.re_number_density),
             n0_grad=operators.lattice_number_density(dim, num.re_gradient),
             n0_lap=operators.lattice_number_density(dim, num.re_laplacian),
+            re_iface=num.re_interface_source * spacing,
+            n0_iface=operators.lattice_number_density(dim, num.re_interface_source),
             lam=operators.lattice_lambda(dim, num.re_laplacian, spacing),
         )
 

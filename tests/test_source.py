@@ -16,7 +16,7 @@ N0 = 6.5397   # 2D lattice, re = 2.1 l0
 @ti.kernel
 def _resting_source(source: ti.template(), n: ti.f64, dt: ti.f64) -> ti.f64:
     # a particle at rest at density n: n* = n^k = n^{k-1}, only the density term is left
-    return source.value(0, n, n, 0.0, dt)
+    return source.value(0, n, n, 0.0, dt, 0)   # the reading at re_number_density
 
 
 def _source(**numerics):

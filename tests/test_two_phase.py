@@ -157,6 +157,48 @@ def gas_beside_liquid(l0, height, gas_width, width, liquid, pressure):
     return sim, s, sim.gradient.correction.to_numpy()[: len(s["kind"])]
 
 
+def test_gas_sliding_past_the_liquid_moves_its_source_reading_less():
+    """The liquid rows at the gas read their PPE source's number density at
+    re_interface_source = 3.1 l0 (pressure/two_fluid.py). The gas lattice slid along a
+    flat interface by quarters of a spacing: the first liquid row's n at 2.1 l0 (the
+    particles' number_density) swings by 0.16% of n0 on this ideal lattice, the source's
+    reading by 0.04%, and the reading stays within 0.03% of n0 on average (its
+    normalisation). On a disordered interface the swing is 1.2-1.7% per spacing."""
+    l0 = 1.0e-4
+    liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=1.0e-4)   # no sigma
+    scene = mps.Scene(dim=2, spacing=l0)
+    scene.tank((0.0, 0.0), (20 * l0, 24 * l0))
+    scene.block(GAS, (0.0, 0.0), (8 * l0, 20 * l0))
+    scene.block(liquid, (8 * l0, 0.0), (20 * l0, 20 * l0))
+    sim = mps.Simulation(scene, dt=1e-5, source_term="standard")
+    s = sim.state()
+    gas = (s["kind"] == Kind.FLUID) & (s["fluid"] == scene.fluids.index(GAS))
+    x, y = s["position"][:, 0] / l0, s["position"][:, 1] / l0
+    first_row = ~gas & (s["kind"] == Kind.FLUID) & (x < 9) & (y > 7) & (y < 13)
+    # rhs = rho_l alpha (n - n0) / (n0 dt^2) scale, with p = 0 (pressure/source.py)
+    per_unit = liquid.density * sim.numerics.relaxation * sim.poisson.scale / sim.dt**2
+    n_narrow, n_source = [], []
+    for shift in (0.0, 0.25, 0.5, 0.75):
+        position = s["position"].copy()
+        position[gas, 1] += shift * l0
+        sim.particles.position.from_numpy(np.resize(position, (sim.particles.capacity, 2)))
+        sim.particles.velocity.fill(0.0)
+        sim.particles.pressure.fill(0.0)
+        sim.neighbors.invalidate()
+        sim.neighbors.update()
+        sim.poisson.assemble(sim.dt)
+        assert sim.poisson.interface_reading
+        n_narrow.append(sim.particles.number_density.to_numpy()[: len(x)][first_row]
+                        / sim.lattice.n0)
+        n_source.append(1.0 + sim.poisson.rhs.to_numpy()[: len(x)][first_row] / per_unit)
+    n_narrow, n_source = np.array(n_narrow), np.array(n_source)
+    assert first_row.sum() >= 5
+    swing_narrow = (n_narrow.max(axis=0) - n_narrow.min(axis=0)).mean()
+    swing_source = (n_source.max(axis=0) - n_source.min(axis=0)).mean()
+    assert swing_source < 0.5 * swing_narrow, (swing_source, swing_narrow)
+    assert abs(n_source.mean() - 1.0) < 1e-3, n_source.mean()
+
+
 def test_a_wall_never_draws_the_gas_into_itself():
     """To a gas particle a wall is a wall site at the particle's own pressure, as the
     liquid is (the paper: for the gas, the liquid is treated as the walls are). With the

@@ -90,12 +90,20 @@ class PressurePoisson:
         self.pair_sums += particles.dim if self.film else 0
         self.normal_slot = self.pair_sums
         self.pair_sums += particles.dim if self.surface_offset else 0
+        # two fluids: the liquid rows at the gas read their source's n at re_iface
+        # (two_fluid.py, "The liquid's source at the gas"): n* and n^k in two slots
+        self.interface_reading = self.two_fluid and \
+            numerics.re_interface_source != numerics.re_number_density
+        self.iface_slot = self.pair_sums
+        self.pair_sums += 2 if self.interface_reading else 0
+        self.iface_scale = lattice.n0 / lattice.n0_iface
         self.dirichlet_rows = ti.field(ti.i32, ())
         # free-surface rows of the last solve: p = 0 there, or half a spacing out with the
         # surface offset; either anchors the pressure level (no gauge, negative p clipped)
         self.surface_rows = 0
         cap, width = particles.capacity, neighbors.max_neighbors
-        self.source = SOURCES[numerics.source_term](particles, lattice, numerics)
+        self.source = SOURCES[numerics.source_term](particles, lattice, numerics,
+                                                    interface_reading=self.interface_reading)
         self.col = ti.field(ti.i32, (cap, width))
         self.w = ti.field(REAL, (cap, width))
         self.row_length = ti.field(ti.i32, cap)
@@ -116,10 +124,13 @@ class PressurePoisson:
         #        sum w e_ij (re_n; dim components, only with the free surface's arrangement
         #        test or two fluids), sum w e_ij over the gas (re_lap; dim components, only
         #        with two fluids), sum w r_ij (re_lap, the row's neighbours; dim components,
-        #        only with the surface offset)]
+        #        only with the surface offset), n* and n^k at re_iface (only with two
+        #        fluids)]
         kind_j = self.p.kind[j]
         if kind_j != Kind.INACTIVE:
             acc[0] += weight(r, self.lat.re_n)
+            if ti.static(self.interface_reading):
+                acc[self.iface_slot] += weight(r, self.lat.re_iface)
             if ti.static(self.sided):
                 for a in ti.static(range(self.p.dim)):
                     acc[9 + a] += weight(r, self.lat.re_n) * rij[a] / r
@@ -132,6 +143,8 @@ class PressurePoisson:
                 r_start = (rij - self.dt[None] * (self.p.velocity[j] - self.p.velocity[i])).norm()
                 if r_start > 0.0:
                     acc[1] += weight(r_start, self.lat.re_n)
+                    if ti.static(self.interface_reading):
+                        acc[self.iface_slot + 1] += weight(r_start, self.lat.re_iface)
             if ti.static(self.source.needs_divergence):
                 if kind_j != Kind.DUMMY and r < self.lat.re_grad:
                     du = self.p.velocity[j] - self.p.velocity[i]
@@ -197,17 +210,25 @@ class PressurePoisson:
         # (zero normal gradient), so its Laplacian term vanishes.
         acc[0] += weight(r, self.lat.re_n)
         acc[6] += weight(r, self.lat.re_n)
+        if ti.static(self.interface_reading):
+            acc[self.iface_slot] += weight(r, self.lat.re_iface)
         if ti.static(self.sided):
             for a in ti.static(range(self.p.dim)):
                 acc[9 + a] += weight(r, self.lat.re_n) * riv[a] / r
         if ti.static(self.source.needs_start_density):
             acc[1] += weight(r, self.lat.re_n)
+            if ti.static(self.interface_reading):
+                acc[self.iface_slot + 1] += weight(r, self.lat.re_iface)
 
     @ti.kernel
     def _assemble(self):
         p = self.p
         dt = self.dt[None]
         radius = ti.max(self.lat.re_n, self.lat.re_lap, self.lat.re_grad)
+        wall_radius = self.lat.re_n
+        if ti.static(self.interface_reading):
+            radius = ti.max(radius, self.lat.re_iface)
+            wall_radius = ti.max(wall_radius, self.lat.re_iface)
         if ti.static(self.source.needs_start_density):
             radius = self.nb.list_radius
         self.dirichlet_rows[None] = 0
@@ -222,7 +243,7 @@ class PressurePoisson:
                 acc = ti.Vector.zero(REAL, self.pair_sums)
                 self.nb.for_each(i, radius, self._pair, acc)
                 if ti.static(self.has_walls):
-                    self.walls.for_each(i, p.position[i], self.lat.re_n, self._virtual_pair, acc)
+                    self.walls.for_each(i, p.position[i], wall_radius, self._virtual_pair, acc)
                 n_star = acc[0]
                 p.number_density[i] = n_star
                 self.row_length[i] = ti.cast(acc[3], ti.i32)
@@ -241,7 +262,13 @@ class PressurePoisson:
                 # kappa (p^{k+1} - p^k) / dt^2: compressibility acts on the change of p
                 compress = rho * kappa * self.scale / (dt * dt)
                 self.diag[i] = acc[2] + compress
-                s = self.source.value(i, n_star, acc[1], acc[4], dt)
+                n_source, n_source_start, reading = n_star, acc[1], 0
+                if ti.static(self.interface_reading):
+                    if kind == Kind.FLUID and acc[7] > 0.0 and not self.coupling.is_gas(i):
+                        n_source = acc[self.iface_slot] * self.iface_scale
+                        n_source_start = acc[self.iface_slot + 1] * self.iface_scale
+                        reading = 1
+                s = self.source.value(i, n_source, n_source_start, acc[4], dt, reading)
                 self.rhs[i] = rho * s * self.scale + compress * p.pressure[i]
                 if ti.static(self.two_fluid):
                     self.coupling.remember(i, compress, self.rhs[i])

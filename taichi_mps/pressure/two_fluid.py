@@ -78,6 +78,18 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   top of a rising bubble as a jet. Except where the side they lack neighbours on faces
   away from the gas: the top of a film over a bubble (pressure/poisson.py,
   ``_film_surface``).
+- *The liquid's source at the gas*: a liquid row with gas within re_laplacian reads the
+  n* and n^k of its PPE source at numerics.re_interface_source = 3.1 l0 (normalised by
+  that lattice's n0), not at re_number_density = 2.1 l0; every other use of n (the free
+  surface, Eq. (8)'s n~, the pieces) keeps 2.1 l0. Why: such a row counts the gas's
+  particles too, and a lattice of gas sliding past it changes an n counted at 2.1 l0 by
+  1.2-1.7% of n0 per spacing the bubble rises. The liquid's solve cannot remove that
+  rate (the gas moves by its own solve), and Eq. (3)'s rate terms turn it into a
+  pressure of order rate / dt, which rang the bubble's level at small steps. Counted at
+  3.1 l0, over more rows of the gas, it changes less. (Leaving the gas out of the
+  liquid's rate terms instead let the level ring more; reading the gas rows at 3.1 l0
+  too, or every row, shed more gas or swelled the liquid; BENCHMARKS.md, "What grows
+  at small steps".)
 - *Viscosity across the interface*: harmonic mean of the dynamic viscosities
   (effects/viscosity.py).
 - *Surface tension* (effects/surface_tension.py): the Laplace jump sigma kappa, imposed
