@@ -70,7 +70,7 @@ class Numerics:
     curvature_smoothing: int = 8     # passes over the interface curvature (surface_tension.py)
     re_interface_source: float = 3.1  # l0; two fluids: the radius of the n* and n^k in the
     #                                  PPE source of liquid rows with gas within re_laplacian
-    #                                  (pressure/poisson.py); re_number_density: as elsewhere
+    #                                  (pressure/two_fluid.py); re_number_density: as elsewhere
 
     RANGES = {
         "re_number_density": (1.5, 4.5),
@@ -136,8 +136,7 @@ class Numerics:
 
     @property
     def re_max(self) -> float:
-        return max(self.re_number_density, self.re_gradient, self.re_laplacian,
-                   self.re_interface_source)
+        return max(self.re_number_density, self.re_gradient, self.re_laplacian)
 
 
 @dataclass(frozen=True)

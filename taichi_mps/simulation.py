@@ -117,7 +117,10 @@ class Simulation:
         # Particles beyond these bounds have left the domain through a wall.
         self.bounds = (layout.position.min(axis=0) - 0.5 * self.spacing,
                        layout.position.max(axis=0) + 0.5 * self.spacing)
+        # the farthest any sum reaches (the liquid's source at the gas: two fluids only)
         cutoff = self.numerics.re_max * self.spacing
+        if len(fluids) == 2:
+            cutoff = max(cutoff, self.numerics.re_interface_source * self.spacing)
         skin = self.numerics.neighbor_skin * self.spacing
         self.neighbors = NeighborList(
             self.particles, cutoff, skin,
@@ -129,7 +132,7 @@ class Simulation:
         walls = None
         if VirtualWall.wanted(scene):
             walls = VirtualWall(self.dim, self.spacing, container, scene.pipe_geometry is not None,
-                                PIPE_EXTENSION, self.numerics.re_max * self.spacing)
+                                PIPE_EXTENSION, cutoff)
         coupling = None
         if len(fluids) == 2:
             coupling = TwoFluidCoupling(self.particles, self.neighbors, self.lattice, self.numerics,

@@ -171,6 +171,7 @@ def test_gas_sliding_past_the_liquid_moves_its_source_reading_less():
     scene.block(GAS, (0.0, 0.0), (8 * l0, 20 * l0))
     scene.block(liquid, (8 * l0, 0.0), (20 * l0, 20 * l0))
     sim = mps.Simulation(scene, dt=1e-5, source_term="standard")
+    assert sim.poisson.interface_reading
     s = sim.state()
     gas = (s["kind"] == Kind.FLUID) & (s["fluid"] == scene.fluids.index(GAS))
     x, y = s["position"][:, 0] / l0, s["position"][:, 1] / l0
@@ -187,7 +188,6 @@ def test_gas_sliding_past_the_liquid_moves_its_source_reading_less():
         sim.neighbors.invalidate()
         sim.neighbors.update()
         sim.poisson.assemble(sim.dt)
-        assert sim.poisson.interface_reading
         n_narrow.append(sim.particles.number_density.to_numpy()[: len(x)][first_row]
                         / sim.lattice.n0)
         n_source.append(1.0 + sim.poisson.rhs.to_numpy()[: len(x)][first_row] / per_unit)

@@ -225,10 +225,8 @@ class PressurePoisson:
         p = self.p
         dt = self.dt[None]
         radius = ti.max(self.lat.re_n, self.lat.re_lap, self.lat.re_grad)
-        wall_radius = self.lat.re_n
         if ti.static(self.interface_reading):
             radius = ti.max(radius, self.lat.re_iface)
-            wall_radius = ti.max(wall_radius, self.lat.re_iface)
         if ti.static(self.source.needs_start_density):
             radius = self.nb.list_radius
         self.dirichlet_rows[None] = 0
@@ -243,6 +241,10 @@ class PressurePoisson:
                 acc = ti.Vector.zero(REAL, self.pair_sums)
                 self.nb.for_each(i, radius, self._pair, acc)
                 if ti.static(self.has_walls):
+                    wall_radius = self.lat.re_n
+                    if ti.static(self.interface_reading):
+                        if acc[7] > 0.0:   # a row at the gas (the only one that reads re_iface)
+                            wall_radius = ti.max(wall_radius, self.lat.re_iface)
                     self.walls.for_each(i, p.position[i], wall_radius, self._virtual_pair, acc)
                 n_star = acc[0]
                 p.number_density[i] = n_star
