@@ -27,14 +27,10 @@ is what gamma = 0.003 gives at dt = 4e-5 s. That dt is the one at which the READ
 2.5e-4 m runs were made, so those runs stand. ``--set mixed_relaxation_time=0`` goes back
 to gamma per step.
 
-The collision model (effects/collision.py) acts on pairs closer than COLLISION_DISTANCE =
-0.9 l0, not the default 0.5 l0. Why: as the bubble deforms, each fluid pairs up inside
-itself (nearest neighbours at 0.75-0.85 l0 where the lattice had 1), and the weight
-re/r - 1 reads a pair as crowding. The PPE holds that n at n0, so the same particles
-take more room: with 0.5 l0 the gas grew by up to 13.7% (l0 = 4e-4 m, dt = 1e-4 s) and
-8.9% (2.5e-4 m, dt = 4e-5 s). With 0.9 l0 approaching pairs are stopped earlier (the
-gas's mean nearest neighbour stays at 0.88-0.92 l0, against 0.75-0.84), and the growth
-is 4.6% and 3.7% (BENCHMARKS.md, "The collision distance"). ``--set
+The collision model (effects/collision.py) acts on pairs closer than 0.9 l0, a two-fluid
+scene's default (numerics.TWO_FLUID_COLLISION_DISTANCE), not the one-fluid 0.5 l0: with
+0.5 l0 the gas grew by up to 13.7% (l0 = 4e-4 m, dt = 1e-4 s) and 8.9% (2.5e-4 m, dt =
+4e-5 s), with 0.9 l0 by 4.6% and 3.7% (BENCHMARKS.md, "The collision distance"). ``--set
 collision_distance=0.5`` goes back.
 """
 
@@ -53,7 +49,6 @@ CASES = {
 GAS_DENSITY, GAS_VISCOSITY = 1.25, 1.44e-5
 # s, (2 - beta) dt / gamma at dt = 4e-5 s: 18.7 ms
 RELAXATION_TIME = (2.0 - mps.Numerics.mixed_beta) * 4.0e-5 / mps.Numerics.mixed_gamma
-COLLISION_DISTANCE = 0.9   # l0: above the 0.75-0.85 l0 the fluids pair at with 0.5 (docstring)
 WIDTH, DEPTH = 0.036, 0.048
 
 PARAMETERS = {"case": "ellipsoidal", "spacing": 2.0e-4, "dt": 1.0e-5,
@@ -86,8 +81,7 @@ def build(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, gas_density=GAS_DENSITY
     y0 = center_height or max(0.010, 0.5 * d + 0.004)
     scene.bubble(gas, center=(0.5 * WIDTH, y0), radius=0.5 * d)
     scene.gravity = (0.0, -9.81)
-    return scene, {"dt": dt, "source_term": "mixed", "mixed_relaxation_time": RELAXATION_TIME,
-                   "collision_distance": COLLISION_DISTANCE}
+    return scene, {"dt": dt, "source_term": "mixed", "mixed_relaxation_time": RELAXATION_TIME}
 
 
 if __name__ == "__main__":

@@ -35,7 +35,13 @@ from .effects.walls import VirtualWall
 from .explicit import ExplicitStage
 from .geometry import wall_rows
 from .neighbors import NeighborList, NeighborOverflow
-from .numerics import LatticeConstants, Numerics, check_capillary_time_step, check_time_step
+from .numerics import (
+    TWO_FLUID_COLLISION_DISTANCE,
+    LatticeConstants,
+    Numerics,
+    check_capillary_time_step,
+    check_time_step,
+)
 from .particles import Kind, ParticleSet
 from .pressure.gradient import PressureGradient
 from .pressure.poisson import PressurePoisson
@@ -60,9 +66,11 @@ class Simulation:
                  deterministic: bool = False, **numerics):
         if not isinstance(scene, Scene):
             raise ValueError(f"Simulation needs a taichi_mps.Scene, got {type(scene).__name__}")
+        fluids = scene.fluids
+        if len(fluids) == 2:
+            numerics = {"collision_distance": TWO_FLUID_COLLISION_DISTANCE, **numerics}
         self.numerics = Numerics().replace(**numerics)
         layout = scene.layout()  # validates the scene
-        fluids = scene.fluids
         check_time_step(dt, scene.spacing, max(f.kinematic_viscosity for f in fluids), self.numerics)
         if SurfaceTension.wanted(scene):
             check_capillary_time_step(dt, scene.spacing, fluids)

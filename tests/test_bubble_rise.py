@@ -184,21 +184,16 @@ def test_hysing_bubble_rises_in_one_piece_and_writes_its_outputs(hysing_coarse):
         assert (out / name).stat().st_size > 0
 
 
-# Not strict: at 4.8% (5.3% before the p = 0 rows kept p_j - p_i, pressure/gradient.py)
-# the error is 0.2% of the peak inside the bound, and a machine that sums in another
-# order may land on either side of it.
-@pytest.mark.xfail(strict=False, reason="issue 4: the peak rise velocity is 4.8% above the "
-                   "benchmark's at R = 10 l0, near the bound (at R = 20 l0 0.3% above, measured "
-                   "before that change, but at t = 0.58, not 0.92): the column round the "
-                   "bubble gains volume (the next test)")
 def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
+    """-1.2% at R = 10 l0; +5.0% with the one-fluid collision distance 0.5 l0, whose pairs
+    let the column round the bubble grow (BENCHMARKS.md, "The collision distance")."""
     r, _ = hysing_coarse
     assert abs(r["errors"]["max_velocity"]) < 0.05
 
 
 @pytest.mark.xfail(strict=True, reason="issue 4: the MPS liquid gains volume as its "
                    "arrangement disorders, and the column round the bubble rises with it: "
-                   "18% of the bubble's peak rise velocity at R = 10 l0 (BENCHMARKS.md)")
+                   "19% of the bubble's peak rise velocity at R = 10 l0 (BENCHMARKS.md)")
 def test_hysing_column_has_no_net_flux_at_the_bubble(hysing_coarse):
     """Over its closed floor an incompressible column has no net flux at any height:
     at the bubble's centroid, what there is stays below 5% of the peak rise velocity."""

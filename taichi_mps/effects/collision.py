@@ -17,10 +17,12 @@ particles (the stress case dt_beyond_courant_adaptive --long, BENCHMARKS.md).
 Each particle gathers its own impulse from the predicted velocities u*, so the result
 does not depend on the order of the pairs.
 
-The distance is the scene's choice beyond the default 0.5 l0. scenes/bubble_rise.py
-takes 0.9 l0: there each fluid paired up at 0.75-0.85 l0, the number density read the
-pairs as crowding, and the gas held at n0 grew by up to 6.2-13.7%; at 0.9 l0 by
-2.7-4.6% (BENCHMARKS.md, "The collision distance").
+The distance is 0.5 l0 for one fluid and 0.9 l0 for two (numerics.py,
+TWO_FLUID_COLLISION_DISTANCE). As a bubble deforms each fluid pairs up inside itself at
+0.75-0.85 l0, the number density reads the pairs as crowding, and the gas held at n0
+grew by 6.2-13.7% in the rising bubble with 0.5 l0, by 2.7-4.6% with 0.9 l0; the
+two-fluid stress cases' gas from 5-8% to 2.4-3.0% (BENCHMARKS.md, "The collision
+distance"). Collisions against clustering: Kruisbrink et al. 2018 (SPH).
 """
 
 import taichi as ti
