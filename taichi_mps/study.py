@@ -39,7 +39,7 @@ PRECISION_NOTE = ("Precision is not swept: every particle field and the PPE are 
                   "(runtime.REAL); f32 stalls CG near a relative residual of 1e-5 (DESIGN.md), "
                   "above most tolerances swept here, and there is no f32 switch.")
 KNOB_ORDER = ("baseline", "resolution", "solver", "tolerance", "source_term", "gradient",
-              "wall_layers", "time_step", "curvature_smoothing", "reference")
+              "wall_layers", "time_step", "curvature_smoothing", "collision_distance", "reference")
 
 
 def pareto_front(costs, errors) -> list[int]:
@@ -315,6 +315,8 @@ def _bubble_rise_case() -> Case:
         *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6)),
         *_two_fluid_variants(limit),
         *(Variant("curvature_smoothing", f"{n} passes", {"curvature_smoothing": n}) for n in (4, 16)),
+        # the one-fluid default: two fluids take 0.9 l0 (numerics.TWO_FLUID_COLLISION_DISTANCE)
+        Variant("collision_distance", "0.5 l0", {"collision_distance": 0.5}),
     ]
     return Case(
         "bubble_rise", f"|V / V_ref - 1|, V the terminal rise velocity (mean over the last third "
@@ -336,7 +338,9 @@ def _bubble_rise_case() -> Case:
                "of it. The resolution runs keep dt = 1e-4 s; at the reference's l0 = 2.5e-4 m it is "
                "over the capillary limit (9.2e-5 s), hence dt = 5e-5 s there.",
                "Solver: two fluids need CG, so Jacobi and the direct solve are not swept. A run "
-               "that stops before t_end (Courant limit, a blow-up) has no error and is listed."])
+               "that stops before t_end (Courant limit, a blow-up) has no error and is listed.",
+               "Collisions at 0.9 l0, the two-fluid default; the collision_distance row takes the "
+               "one-fluid 0.5 l0 (effects/collision.py)."])
 
 
 CASES = {"hydrostatic": _hydrostatic_case, "poiseuille": _poiseuille_case,
@@ -493,7 +497,7 @@ def _plot(path: Path, case: Case, rows: list, front: list, picks: dict) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     knobs = [k for k in KNOB_ORDER if any(r["knob"] == k for r in rows)]
-    markers = dict(zip(KNOB_ORDER, "o^sDv<P*hX", strict=True))   # the same in every case
+    markers = dict(zip(KNOB_ORDER, "o^sDv<P*hpX", strict=True))   # the same in every case
     for knob in knobs:
         pts = [r for r in rows if r["knob"] == knob and r["status"] == "ok"
                and r["error"] > 0 and math.isfinite(r["error"])]
