@@ -27,11 +27,8 @@ is what gamma = 0.003 gives at dt = 4e-5 s. That dt is the one at which the READ
 2.5e-4 m runs were made, so those runs stand. ``--set mixed_relaxation_time=0`` goes back
 to gamma per step.
 
-The collision model (effects/collision.py) acts on pairs closer than 0.9 l0, a two-fluid
-scene's default (numerics.TWO_FLUID_COLLISION_DISTANCE), not the one-fluid 0.5 l0: with
-0.5 l0 the gas grew by up to 13.7% (l0 = 4e-4 m, dt = 1e-4 s) and 8.9% (2.5e-4 m, dt =
-4e-5 s), with 0.9 l0 by 4.6% and 3.7% (BENCHMARKS.md, "The collision distance"). ``--set
-collision_distance=0.5`` goes back.
+Collisions act on pairs closer than 0.9 l0, the two-fluid default (why:
+effects/collision.py); ``--set collision_distance=0.5`` gives the one-fluid 0.5 l0.
 """
 
 import math
