@@ -16,9 +16,16 @@ over the run (times ``--every``, an estimate of every step's sum). Two measures:
   (its change read as a volume change would have the opposite sign).
 
 A stage that moves the gas's cells but not its n changes a volume the PPE cannot see.
+Each row also gives the gas's mean nearest-neighbour distance (1 l0 on the starting
+lattice): the weight re/r - 1 reads a disordered arrangement, pairs nearer than l0, as
+denser than a lattice of the same volume.
+
+``--stress CASE`` runs a two-fluid stress case's long version instead (its own spacing,
+time step and numerics, ``--set`` numerics over them; taichi_mps/stress_bubbles.py).
 
     python benchmarks/gas_volume_budget.py [--spacing 4e-4] [--dt 1e-4] [--until 0.1]
         [--every 5] [--report 0.01] [--set key=value ...]
+    python benchmarks/gas_volume_budget.py --stress bubbles_merging --until 0.03 --report 0.002
 """
 
 import argparse
@@ -28,8 +35,9 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from taichi_mps.cli import load_scene_module, make_simulation
+from taichi_mps.cli import load_scene_module, make_simulation, parse_settings
 from taichi_mps.particles import Kind
+from taichi_mps.stress_bubbles import TWO_FLUID_CASES
 from taichi_mps.validation_bubbles import cell_volumes, gas_state
 
 SCENE = Path(__file__).resolve().parents[1] / "scenes" / "bubble_rise.py"
@@ -46,10 +54,16 @@ def main(argv=None) -> int:
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help=f"scene or numerics settings (mixed_relaxation_time is {TIME} "
                          "unless set)")
+    ap.add_argument("--stress", choices=sorted(TWO_FLUID_CASES),
+                    help="a two-fluid stress case (long) instead of the rising bubble")
     args = ap.parse_args(argv)
-    settings = ["case='ellipsoidal'", f"spacing={args.spacing!r}", f"dt={args.dt!r}",
-                f"mixed_relaxation_time={TIME!r}", *args.set]
-    sim = make_simulation(load_scene_module(SCENE), settings)
+    if args.stress:
+        settings = args.set
+        sim = TWO_FLUID_CASES[args.stress](True, **parse_settings(settings, {})[1]).sim
+    else:
+        settings = ["case='ellipsoidal'", f"spacing={args.spacing!r}", f"dt={args.dt!r}",
+                    f"mixed_relaxation_time={TIME!r}", *args.set]
+        sim = make_simulation(load_scene_module(SCENE), settings)
     l0, n0, re = sim.spacing, sim.lattice.n0, sim.lattice.re_n
     state = sim.state()
     gas = np.flatnonzero(gas_state(state)[0])
@@ -93,7 +107,7 @@ def main(argv=None) -> int:
     sim._launch = measured_launch
     names = ["advection", "collision", "pressure correction", "shift"]
     print(f"l0 = {l0:g} m, dt = {sim.dt:g} s, {len(gas)} gas particles; settings {settings}")
-    header = ("| t [s] | cells - 1 | n/n0 - 1 | " +
+    header = ("| t [s] | cells - 1 | n/n0 - 1 | nearest [l0] | " +
               " | ".join(f"{s}: total (gas's motion, liquid's)" for s in names) + " |")
     tables = {0: [header], 1: [header]}
     next_report = args.report
@@ -105,10 +119,13 @@ def main(argv=None) -> int:
         sim.step()
         if sim.time >= next_report - 1e-12 or sim.reached(args.until):
             next_report += args.report
-            cells, density = measures(sim.state()["position"])
+            position = sim.state()["position"]
+            cells, density = measures(position)
+            nearest = cKDTree(position[gas]).query(position[gas], k=2)[0][:, 1].mean() / l0
             for k in (0, 1):
                 parts = [budget.get(s, np.zeros(6))[3 * k:3 * k + 3] for s in names]
-                tables[k].append(f"| {sim.time:.3f} | {cells - 1:+.4f} | {density - 1:+.4f} | " +
+                tables[k].append(f"| {sim.time:.3f} | {cells - 1:+.4f} | {density - 1:+.4f} | "
+                                 f"{nearest:.3f} | " +
                                  " | ".join(f"{p[0]:+.4f} ({p[1]:+.4f}, {p[2]:+.4f})"
                                             for p in parts) + " |")
             print(tables[0][-1], flush=True)
@@ -116,7 +133,7 @@ def main(argv=None) -> int:
                     (1, "the gas's mean n / n0")):
         print(f"\nChanges of {what}, summed over the run's stages (x every = {args.every}):")
         print(tables[k][0])
-        print("|" + "---|" * (3 + len(names)))
+        print("|" + "---|" * (4 + len(names)))
         print("\n".join(tables[k][1:]))
     return 0
 
