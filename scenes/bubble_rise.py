@@ -27,8 +27,8 @@ is what gamma = 0.003 gives at dt = 4e-5 s. That dt is the one at which the READ
 2.5e-4 m runs were made, so those runs stand. ``--set mixed_relaxation_time=0`` goes back
 to gamma per step.
 
-Collisions act on pairs closer than 0.9 l0, the two-fluid default (why:
-effects/collision.py); ``--set collision_distance=0.5`` gives the one-fluid 0.5 l0.
+Collisions act on pairs closer than 0.9 l0, the default (why: effects/collision.py);
+``--set collision_distance=0.5`` gives the textbook's 0.5 l0.
 """
 
 import math

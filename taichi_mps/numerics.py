@@ -22,9 +22,6 @@ from . import operators
 SOURCE_TERMS = ("standard", "mixed", "divergence")
 SOLVERS = ("cg", "jacobi", "direct")
 GRADIENTS = ("min", "difference")
-# l0: two fluids pair up inside themselves at 0.75-0.85 l0, which the 0.5 l0 default lets
-# pass and the number density reads as crowding (effects/collision.py)
-TWO_FLUID_COLLISION_DISTANCE = 0.9
 
 
 @dataclass
@@ -59,8 +56,8 @@ class Numerics:
     #                                    the free surface half a spacing out; one fluid only
     #                                    (pressure/gradient.py, pressure/poisson.py)
     clip_negative_pressure: bool = True  # Koshizuka & Oka: p < 0 set to 0 after the solve
-    collision_distance: float = 0.5  # l0; 0 switches the collision model off; two-fluid
-    #                                  scenes take TWO_FLUID_COLLISION_DISTANCE unless set
+    collision_distance: float = 0.9  # l0; 0 switches the collision model off; why 0.9:
+    #                                  effects/collision.py
     restitution: float = 0.2         # collision model's coefficient of restitution
     shifting: float = 0.0            # particle shifting coefficient A; 0 switches it off
     #                                  (effects/shifting.py; 2 is Skillen et al.'s value)

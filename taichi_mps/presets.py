@@ -30,7 +30,7 @@ PRESETS = {
 SCENE_PRESETS = {
     "dam_break": {"fast": {"resolution": 10},
                   "balanced": {"courant": 0.4, "adaptive_courant": 0.3},
-                  "accurate": {"resolution": 30}},
+                  "accurate": {"resolution": 40}},
     "poiseuille": {"fast": {"dt": 2e-3}, "balanced": {"spacing": 0.2 / 15},
                    "accurate": {"spacing": 0.01}},
 }
@@ -39,7 +39,8 @@ DERIVATION = {
     "fast": "tolerance 1e-3: rows 'tolerance 0.001' of docs/study_*.md: the error within 0.0003 a "
             "(dam break) and 0.02 points (pipe, Laplace) of the converged solve, 22-58% fewer PPE "
             "iterations than 1e-4; dam_break a/l0 = 10 and poiseuille dt = 2e-3 s (0.25 x the "
-            "viscous limit): the cheapest front points, on the fronts of all three study runs",
+            "viscous limit): the cheapest front points, on the fronts of all three study runs and of "
+            "the 2026-12-24 one (collisions at 0.9 l0)",
     "balanced": "tolerance 1e-4 (the default); dam_break: adaptive steps at Courant 0.3 under "
                 "the cap of Courant 0.4 at the Ritter speed (the row 'adaptive, Courant 0.3', on "
                 "the front with the fixed dt = 1 x limit, 0.0305 a against 0.0304 a, 1.04 s "
@@ -48,10 +49,15 @@ DERIVATION = {
                 "outruns the Ritter speed; the study's window ends at 0.25 s); the adaptive one "
                 "runs it in 1269 steps against the scene's 2319. poiseuille l0 = 0.2/15 m: so in "
                 "runs 2 and 3 (in run 1 the row took 29.5 s instead of 11-13 s, timing noise, "
-                "and fell off the front)",
+                "and fell off the front); in the 2026-12-24 run (0.9 l0) the adaptive row equals the "
+                "fixed dt at the limit to three digits (0.0207 a, 2.02 against 1.92 s) and "
+                "the pipe's l0 = 0.2/15 m is the pick again",
     "accurate": "tolerance 1e-6: the loosest at which every case's error equals the direct "
-                "solve's (or 1e-10's) to three digits; dam_break a/l0 = 30 and poiseuille "
-                "l0 = 0.01 m: the most accurate front points of all three runs",
+                "solve's (or 1e-10's) to three digits; poiseuille l0 = 0.01 m: the most accurate "
+                "front point of all three runs and of the 2026-12-24 one at 0.9 l0 collisions; "
+                "dam_break a/l0 = 40: the most accurate in the 2026-12-24 run (0.0119 a against "
+                "0.0136 at a/l0 = 30; with the earlier 0.5 l0 collisions a/l0 = 30 was, in all "
+                "three runs)",
 }
 
 

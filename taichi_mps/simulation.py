@@ -36,7 +36,6 @@ from .explicit import ExplicitStage
 from .geometry import wall_rows
 from .neighbors import NeighborList, NeighborOverflow
 from .numerics import (
-    TWO_FLUID_COLLISION_DISTANCE,
     LatticeConstants,
     Numerics,
     check_capillary_time_step,
@@ -67,8 +66,6 @@ class Simulation:
         if not isinstance(scene, Scene):
             raise ValueError(f"Simulation needs a taichi_mps.Scene, got {type(scene).__name__}")
         fluids = scene.fluids
-        if len(fluids) == 2:
-            numerics = {"collision_distance": TWO_FLUID_COLLISION_DISTANCE, **numerics}
         self.numerics = Numerics().replace(**numerics)
         layout = scene.layout()  # validates the scene
         check_time_step(dt, scene.spacing, max(f.kinematic_viscosity for f in fluids), self.numerics)

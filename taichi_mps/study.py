@@ -105,6 +105,8 @@ def _tolerance_variants() -> list:
 #: the corrective matrix on the pressure gradient, with its free surface; one fluid only
 CORRECTED_GRADIENT = Variant("gradient", "corrected", {"gradient_correction": True})
 PLAIN_GRADIENT = Variant("gradient", "plain", {"gradient_correction": False})
+#: collisions at 0.5 l0, the default until the twenty-seventh session (effects/collision.py)
+CLOSER_COLLISIONS = Variant("collision_distance", "0.5 l0", {"collision_distance": 0.5})
 
 
 def _two_fluid_variants(limit: float) -> list:
@@ -135,6 +137,7 @@ def _hydrostatic_case() -> Case:
         PLAIN_GRADIENT,
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (1.0, 0.6, 0.15)),
+        CLOSER_COLLISIONS,
     ]
     return Case(
         "hydrostatic", "L2 error of the time-mean probe pressure vs rho g (H - y)", base, variants,
@@ -185,6 +188,7 @@ def _dam_break_case() -> Case:
         *(Variant("time_step", f"dt = {c / 0.4:g} x limit", {"courant": c}) for c in (0.4, 0.1)),
         *(Variant("time_step", f"adaptive, Courant {c:g}", {"courant": 0.4, "adaptive_courant": c})
           for c in (0.2, 0.3)),
+        CLOSER_COLLISIONS,
     ]
     return Case(
         "dam_break", f"rms |Z - Z_ref| over T = 0-{until * math.sqrt(2 * G / 0.146):.2f} "
@@ -226,6 +230,7 @@ def _poiseuille_case() -> Case:
         PLAIN_GRADIENT,
         Variant("wall_layers", "1 layer", {"wall_layers": 1}),
         *(Variant("time_step", f"dt = {f:g} x limit", {"dt": f * limit}) for f in (0.25, 0.1, 0.01)),
+        CLOSER_COLLISIONS,
     ]
     return Case(
         "poiseuille", "L2 error of the start-up profile vs the series solution (units of u_max)",
@@ -263,6 +268,7 @@ def _laplace_case() -> Case:
         *(Variant("resolution", f"R = {n} l0", {"cells": n}) for n in (12, 20)),
         *_tolerance_variants(),
         *_two_fluid_variants(limit),
+        CLOSER_COLLISIONS,
     ]
     return Case(
         "laplace", "|jump / (sigma/R) - 1| of the resting bubble", base, variants, measure,
@@ -315,8 +321,7 @@ def _bubble_rise_case() -> Case:
         *(Variant("tolerance", f"{t:g}", {"tolerance": t}) for t in (1e-3, 1e-6)),
         *_two_fluid_variants(limit),
         *(Variant("curvature_smoothing", f"{n} passes", {"curvature_smoothing": n}) for n in (4, 16)),
-        # the one-fluid default: two fluids take 0.9 l0 (numerics.TWO_FLUID_COLLISION_DISTANCE)
-        Variant("collision_distance", "0.5 l0", {"collision_distance": 0.5}),
+        CLOSER_COLLISIONS,
     ]
     return Case(
         "bubble_rise", f"|V / V_ref - 1|, V the terminal rise velocity (mean over the last third "
@@ -338,9 +343,7 @@ def _bubble_rise_case() -> Case:
                "of it. The resolution runs keep dt = 1e-4 s; at the reference's l0 = 2.5e-4 m it is "
                "over the capillary limit (9.2e-5 s), hence dt = 5e-5 s there.",
                "Solver: two fluids need CG, so Jacobi and the direct solve are not swept. A run "
-               "that stops before t_end (Courant limit, a blow-up) has no error and is listed.",
-               "Collisions at 0.9 l0, the two-fluid default; the collision_distance row takes the "
-               "one-fluid 0.5 l0 (effects/collision.py)."])
+               "that stops before t_end (Courant limit, a blow-up) has no error and is listed."])
 
 
 CASES = {"hydrostatic": _hydrostatic_case, "poiseuille": _poiseuille_case,

@@ -185,7 +185,7 @@ def test_hysing_bubble_rises_in_one_piece_and_writes_its_outputs(hysing_coarse):
 
 
 def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
-    """-1.2% at R = 10 l0; +5.0% with the one-fluid collision distance 0.5 l0, with which
+    """-1.2% at R = 10 l0; +5.0% with the collision distance at 0.5 l0, with which
     the column round the bubble grows more (BENCHMARKS.md, "Two fluids take 0.9 l0")."""
     r, _ = hysing_coarse
     assert abs(r["errors"]["max_velocity"]) < 0.05

@@ -27,10 +27,15 @@ def test_pressure_profile_after_initial_transient(source_term, corrected, tmp_pa
     assert (tmp_path / "hydrostatic_l0_0.02.png").stat().st_size > 0
 
 
-@pytest.mark.xfail(strict=True, reason="spurious currents: max |u| 0.12 sqrt(gH) (0.064 with "
-                   "the corrected gradient) over t = 0.3-1 s (BENCHMARKS.md)")
-@pytest.mark.parametrize("corrected", [False, True])
+@pytest.mark.parametrize("corrected", [
+    pytest.param(False, marks=pytest.mark.xfail(
+        strict=True, reason="spurious currents with the plain gradient: max |u| 0.075 sqrt(gH) "
+                            "over t = 0.3-1 s (0.12 with collisions at 0.5 l0; BENCHMARKS.md)")),
+    True])
 def test_pressure_profile_long_window(corrected):
+    """l0 = 2 cm (15 rows): with the corrected gradient max |u| is 0.043 sqrt(gH), L2 2.3%
+    (0.064 sqrt(gH) with collisions at 0.5 l0, which failed; BENCHMARKS.md, "One
+    distance for both")."""
     r = validation.hydrostatic(spacing=0.02, height=0.3, width=0.2, until=1.0, settle=0.3,
                                samples=40, source_term="mixed", dt=5e-4,
                                gradient_correction=corrected)

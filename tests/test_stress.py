@@ -12,9 +12,6 @@ from taichi_mps.stress_cases import CASES
 
 #: (case, criterion): why it fails today (numbers in BENCHMARKS.md, "Stress cases").
 KNOWN_FAILURES = {
-    ("hydrostatic_plain", "ke_trend_second_half"):
-        "with the plain pressure gradient the spurious currents of a still column grow "
-        "(tests/test_hydrostatic.py); the corrected gradient's (the scene's) do not",
     ("overlapping_start", "energy_excess"):
         "the Eq. (4) source turns a 0.5 l0 pair into a kick of ~7 m/s (Eq. (3) does not)",
     ("bubbles_merging", "pieces_end"):

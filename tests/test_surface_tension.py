@@ -44,7 +44,7 @@ def test_a_curvature_with_no_tangential_neighbours_stays_out_of_the_jump():
     the smoothing spread it over the liquid above as a jump of up to 4.6e5 Pa, and step
     292 threw the liquid out at 138 m/s. Such a particle has no curvature of its own now
     (effects/surface_tension.py). With the collision distance of that run, 0.5 l0: at the
-    two-fluid default 0.9 l0 the gas does not line up so within the 300 steps."""
+    default 0.9 l0 the gas does not line up so within the 300 steps."""
     from taichi_mps.validation import _simulation
 
     with warnings.catch_warnings():   # the tank's height is snapped to whole spacings

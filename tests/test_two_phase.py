@@ -7,7 +7,6 @@ import pytest
 
 import taichi_mps as mps
 from taichi_mps import validation_bubbles as vb
-from taichi_mps.numerics import TWO_FLUID_COLLISION_DISTANCE
 from taichi_mps.operators import flat_surface_density, lattice_offsets
 from taichi_mps.particles import Kind
 from taichi_mps.pressure.two_fluid import GAS_SOLVE
@@ -76,16 +75,6 @@ def test_two_fluids_need_the_cg_solver():
 def test_two_fluids_refuse_the_gradient_correction():
     with pytest.raises(ValueError, match="gradient_correction must be False in a two-fluid scene"):
         mps.Simulation(bubble_scene(), dt=1e-5, gradient_correction=True)
-
-
-def test_two_fluids_take_their_own_collision_distance_unless_set():
-    """0.9 l0, not the one-fluid 0.5 l0: each fluid pairs up inside itself at 0.75-0.85 l0
-    otherwise (effects/collision.py); a setting of the caller's wins
-    (test_surface_tension.py runs with 0.5)."""
-    assert mps.Numerics().collision_distance == 0.5
-    sim = mps.Simulation(bubble_scene(), dt=1e-5)
-    assert sim.numerics.collision_distance == TWO_FLUID_COLLISION_DISTANCE == 0.9
-    assert sim.collision.distance == pytest.approx(0.9 * L0)
 
 
 def test_flat_surface_density_is_the_half_lattice():

@@ -77,7 +77,7 @@ def test_a_particle_aimed_between_two_wall_particles_bounces(wall_layers):
     for _ in range(30):
         sim.step()
         lowest = min(lowest, float(sim.particles.position.to_numpy()[i, 1]))
-    assert lowest > 0.0    # within the inner face: the collision distance (0.5 l0) off the row
+    assert lowest > 0.0    # within the inner face: the collision distance (0.9 l0) off the row
     assert sim.particles.velocity.to_numpy()[i, 1] > 0.0   # bounced
 
 

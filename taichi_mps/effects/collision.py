@@ -17,14 +17,13 @@ particles (the stress case dt_beyond_courant_adaptive --long, BENCHMARKS.md).
 Each particle gathers its own impulse from the predicted velocities u*, so the result
 does not depend on the order of the pairs.
 
-The distance is 0.5 l0 for one fluid and 0.9 l0 for two (numerics.py,
-TWO_FLUID_COLLISION_DISTANCE). As a bubble deforms each fluid pairs up inside itself at
-0.75-0.85 l0, the number density reads the pairs as crowding, and the gas held at n0
-grew by 6.2-13.7% in the rising bubble with 0.5 l0, by 2.7-4.6% with 0.9 l0; the
-two-fluid stress cases' gas from 4.9-7.6% to 2.4-3.0% (BENCHMARKS.md, "The collision
-distance"). One fluid keeps 0.5 l0, with which its validations were made: at 0.9 l0 a
-thin film stays quieter, the pipe and the full tank vary with no trend over 0.5-0.9
-l0, and the coarse hydrostatic column's error rose ("One fluid at 0.9 l0?").
+The distance is 0.9 l0 (numerics.py), for one fluid and two; the textbook's 0.5 l0 lets
+through the pairs a deforming fluid forms inside itself at 0.75-0.85 l0, which the
+number density reads as crowding. With 0.5 l0 the gas of a rising bubble, held at n0,
+grew by 6.2-13.7% (2.7-4.6% with 0.9 l0), the two-fluid stress cases' gas by 4.9-7.6%
+(2.4-3.0%), and a two-row film sliding on a floor paired up along its top row, its
+energy 7.1x its floor (0.10x) (BENCHMARKS.md, "The collision distance", "One fluid at
+0.9 l0?", "One distance for both").
 Collisions against clustering: Kruisbrink et al. 2018 (SPH).
 """
 
