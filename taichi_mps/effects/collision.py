@@ -9,8 +9,8 @@ its first row of wall particles, fixed: a fluid particle closer to it than the
 collision distance and still approaching bounces off it as off an infinite mass (its
 normal velocity -> -e times itself). Why the plane and not the wall particles, as in
 the textbook code: two wall particles l0 apart leave a gap through which a particle
-at its centre is never closer than 0.5 l0 to either, and the line of centres there
-runs along the wall, so the pair impulse has no normal part. A splash particle hitting
+at its centre is never closer than 0.5 l0 to either (the textbook's distance), and the
+line of centres there runs along the wall, so the pair impulse has no normal part. A splash particle hitting
 a dam-break tank's side at 2.6 m/s went through that gap at 0.53 l0 from both wall
 particles (the stress case dt_beyond_courant_adaptive --long, BENCHMARKS.md).
 
