@@ -36,9 +36,11 @@ SCENE_PRESETS = {
 }
 
 DERIVATION = {
-    "fast": "tolerance 1e-3: rows 'tolerance 0.001' of docs/study_*.md: the error within 0.0003 a "
-            "(dam break) and 0.02 points (pipe, Laplace) of the converged solve, 22-58% fewer PPE "
-            "iterations than 1e-4; dam_break a/l0 = 10 and poiseuille dt = 2e-3 s (0.25 x the "
+    "fast": "tolerance 1e-3: rows 'tolerance 0.001' of docs/study_*.md: the error within 0.0036 a "
+            "(dam break), 0.06 points (hydrostatic) and 0.0001 points (Laplace) of the converged "
+            "solve, the pipe's the same to three digits, 20-60% fewer PPE iterations than 1e-4 "
+            "(the 2026-12-24 runs; 0.0003 a and 0.02 points, 22-58%, in the earlier ones); "
+            "dam_break a/l0 = 10 and poiseuille dt = 2e-3 s (0.25 x the "
             "viscous limit): the cheapest front points, on the fronts of all three study runs and of "
             "the 2026-12-24 one (collisions at 0.9 l0)",
     "balanced": "tolerance 1e-4 (the default); dam_break: adaptive steps at Courant 0.3 under "
