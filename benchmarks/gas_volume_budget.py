@@ -59,7 +59,10 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.stress:
         settings = args.set
-        sim = TWO_FLUID_CASES[args.stress](True, **parse_settings(settings, {})[1]).sim
+        numerics = parse_settings(settings, {})[1]
+        if "dt" in numerics:
+            ap.error("--stress: each stress case sets its own dt")
+        sim = TWO_FLUID_CASES[args.stress](True, **numerics).sim
     else:
         settings = ["case='ellipsoidal'", f"spacing={args.spacing!r}", f"dt={args.dt!r}",
                     f"mixed_relaxation_time={TIME!r}", *args.set]
