@@ -29,18 +29,11 @@ Every step, after the correction, one serialized kernel keeps the boundary:
    when the most upstream particle of a row is l0 or more inside the pipe, a new
    particle is created l0 behind it (it inherits its velocity and pressure), unless that
    spot is within ``MIN_GAP`` of another particle (then it waits for the next step).
-4. Steepest descent, across the flow. The new particle is then moved along y down the
-   gradient of J = sum_k (n_k - n0)^2 over itself and its neighbours (dn_k/dy_new =
-   w'(r) e_r . e_y; Gauss-Newton steps of at most 0.2 l0, kept in its row and the
-   channel; a step must lower J), so it is neither too close to nor too far from the
-   rows beside it; a step that would bring it within ``MIN_GAP`` of a neighbour is
-   refused. It keeps its distance l0 behind its parent along the flow: that spacing is
-   the inflow's volume flux (one particle of l0^2 per l0 of a row's travel), and the
-   pipe's divergence source does not see a density error, so a shorter one stays. With
-   the paper's descent along x as well, new particles settled 0.019 l0 nearer their
-   parents on average, and the pipe filled with fluid that much denser: the coarse
-   stress pipe's count +1.3% and n / n0 +2.6% after 4 s, its rows 0.98-0.99 l0 apart
-   all along (BENCHMARKS.md, "The inflow's spacing").
+4. Steepest descent. The new particle is then moved down the gradient of
+   J = sum_k (n_k - n0)^2 over itself and its neighbours (dn_k/dx_new = w'(r) e_r;
+   Gauss-Newton steps of at most 0.2 l0, kept inside the inlet band, its row and the
+   channel; a step must lower J), so it is neither too close to nor too far from its
+   neighbours; a step that would bring it within ``MIN_GAP`` of a neighbour is refused.
 
 Particle slots come from ParticleSet.allocate; running out of capacity is counted in
 ParticleSet.overflow and stops the run with a clear error.
@@ -133,22 +126,26 @@ class InflowOutflow:
     def _pair(self, x, xj, e_j, acc: ti.template()):
         """One neighbour at xj of the new particle at x. e_j >= -1e29: xj is a fluid or
         wall particle whose own density error, with the new particle at x, is e_j plus
-        w(|x - xj|); it adds its residual to J. acc = [n_new, dn/dy, J_neighbours,
-        (J^T r)_y, H_yy, min distance]."""
+        w(|x - xj|); it adds its residual to J. acc = [n_new, dn/dx, dn/dy,
+        J_neighbours, (J^T r)_x, (J^T r)_y, H_xx, H_xy, H_yy, min distance]."""
         rij = x - xj
         r = rij.norm()
         if r > 0.0:
-            acc[5] = ti.min(acc[5], r)
+            acc[9] = ti.min(acc[9], r)
             if r < self.lat.re_n:
                 w = self.lat.re_n / r - 1.0
-                g = -self.lat.re_n / (r * r * r) * rij[1]      # d/dy of w(|x - x_j|)
+                g = -self.lat.re_n / (r * r * r) * rij      # grad_x of w(|x - x_j|)
                 acc[0] += w
-                acc[1] += g
+                acc[1] += g[0]
+                acc[2] += g[1]
                 if e_j > -1e29:
                     res = e_j + w
-                    acc[2] += res * res
-                    acc[3] += res * g
-                    acc[4] += g * g
+                    acc[3] += res * res
+                    acc[4] += res * g[0]
+                    acc[5] += res * g[1]
+                    acc[6] += g[0] * g[0]
+                    acc[7] += g[0] * g[1]
+                    acc[8] += g[1] * g[1]
 
     @ti.func
     def _objective(self, x, q, acc: ti.template()):
@@ -187,31 +184,40 @@ class InflowOutflow:
 
     @ti.func
     def _cost(self, acc):
-        return (acc[0] - self.lat.n0) ** 2 + acc[2]
+        return (acc[0] - self.lat.n0) ** 2 + acc[3]
 
     @ti.func
     def _descend(self, q):
         i = self.created[q]
-        y_row = self.p.position[self.parent[q]][1]
         for _ in range(DESCENT_STEPS):
             x = self.p.position[i]
-            acc = ti.Vector.zero(REAL, 6)
-            acc[5] = 1e30
+            acc = ti.Vector.zero(REAL, 10)
+            acc[9] = 1e30
             self._objective(x, q, acc)
-            # Gauss-Newton in y: H dy = -J^T r with H = sum g^2 over all residuals.
-            h = acc[1] * acc[1] + acc[4]
-            if h > 0.0:
-                dy = -((acc[0] - self.lat.n0) * acc[1] + acc[3]) / h
-                dy = ti.min(ti.max(dy, -0.2 * self.l0), 0.2 * self.l0)
-                trial = x
+            e = acc[0] - self.lat.n0
+            # Gauss-Newton: H dx = -J^T r with H = sum g g^T over all residuals.
+            bx = e * acc[1] + acc[4]
+            by = e * acc[2] + acc[5]
+            hxx = acc[1] * acc[1] + acc[6]
+            hxy = acc[1] * acc[2] + acc[7]
+            hyy = acc[2] * acc[2] + acc[8]
+            det = hxx * hyy - hxy * hxy
+            if det > 0.0:
+                step = ti.Vector([-(hyy * bx - hxy * by) / det, -(hxx * by - hxy * bx) / det])
+                length = step.norm()
+                if length > 0.2 * self.l0:
+                    step *= 0.2 * self.l0 / length
+                trial = x + step
+                trial[0] = ti.min(ti.max(trial[0], self.inlet_x), self.inlet_x + 0.999 * self.l0)
                 # Stay in the parent's row: a particle that slid into the next row would
                 # leave its own row looking empty, and a second one would be created.
-                trial[1] = ti.min(ti.max(x[1] + dy, y_row - 0.3 * self.l0), y_row + 0.3 * self.l0)
+                y_row = self.p.position[self.parent[q]][1]
+                trial[1] = ti.min(ti.max(trial[1], y_row - 0.3 * self.l0), y_row + 0.3 * self.l0)
                 trial[1] = ti.min(ti.max(trial[1], self.y_lo), self.y_hi)
-                check = ti.Vector.zero(REAL, 6)
-                check[5] = 1e30
+                check = ti.Vector.zero(REAL, 10)
+                check[9] = 1e30
                 self._objective(trial, q, check)
-                if check[5] >= MIN_GAP * self.l0 and self._cost(check) < self._cost(acc):
+                if check[9] >= MIN_GAP * self.l0 and self._cost(check) < self._cost(acc):
                     self.p.position[i] = trial
 
     @ti.func
@@ -275,10 +281,10 @@ class InflowOutflow:
                         self.created[q] = slot
                         self.parent[q] = first
                         self.spawn[q] = p.position[slot]
-                        room = ti.Vector.zero(REAL, 6)
-                        room[5] = 1e30
+                        room = ti.Vector.zero(REAL, 10)
+                        room[9] = 1e30
                         self._objective(p.position[slot], q, room)
-                        if room[5] >= MIN_GAP * self.l0:
+                        if room[9] >= MIN_GAP * self.l0:
                             self.counts[0] += 1
                         else:  # no room yet: try again next step
                             p.release(slot)
