@@ -54,6 +54,11 @@ class ExplicitStage:
                     p.velocity[i] = self.velocity_star[i]
                 p.position[i] += dt * p.velocity[i]
                 self.nb.track_displacement(i)
+            elif p.kind[i] == Kind.MIRROR:
+                # An inlet/outlet image moves with its particle, so the PPE sees the
+                # pair at the spacing the lattice continues (effects/inflow_outflow.py).
+                p.position[i] += dt * p.velocity[i]
+                self.nb.track_displacement(i)
 
     @ti.kernel
     def restore(self):

@@ -12,9 +12,15 @@ Every step, after the correction, one serialized kernel keeps the boundary:
    radius: with only two layers the pressure gradient there is one-sided and pushes the
    particles out) and enter the PPE and the pressure gradient as Dirichlet neighbours
    (the approach of the open PolyMPS code, whose mirrors carry p_plane itself). They are
-   rebuilt every step. When two particles of a row are inside the band, the first image
-   of the deeper one would land on the other: such a particle gets no images (the
-   other's cover the spot).
+   rebuilt every step, and in between they move with their particle's velocity in the
+   prediction, as the fluid does (explicit.py). Left in place, each lay u dt farther
+   from its particle than l0 in the PPE: in the coarse pipe at the viscous step the
+   inlet's fluid read n* = 0.983 n0 (the outlet's 1.05), the steepest descent (4.)
+   placed new particles 0.019 l0 nearer their parents to make up for it, and the pipe,
+   whose divergence source does not see a density error, filled with fluid 1.3% denser
+   within 4 s (BENCHMARKS.md, "The mirrors in the prediction"). When two particles of
+   a row are inside the band, the first image of the deeper one would land on the
+   other: such a particle gets no images (the other's cover the spot).
 
    Why the continuation: mirrors all at p_plane are a Dirichlet zone K l0 deep, and the
    fluid's pressure met p_plane about 1.3 l0 beyond the plane, not at it: in the 0.6 m
