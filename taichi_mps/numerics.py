@@ -22,6 +22,7 @@ from . import operators
 SOURCE_TERMS = ("standard", "mixed", "divergence")
 SOLVERS = ("cg", "jacobi", "direct")
 GRADIENTS = ("min", "difference")
+GAS_SOURCE_WEIGHTS = ("wendland", "mps")
 
 
 @dataclass
@@ -72,6 +73,9 @@ class Numerics:
     re_interface_source: float = 3.1  # l0; two fluids: the radius of the n* and n^k in the
     #                                  PPE source of liquid rows with gas within re_laplacian
     #                                  (pressure/two_fluid.py); re_number_density: as elsewhere
+    gas_source_weight: str = "wendland"  # two fluids: the weight the gas rows' PPE source
+    #                                      reads n with, "wendland" (a bell) | "mps" (re/r - 1,
+    #                                      as everywhere else); pressure/two_fluid.py says why
 
     RANGES = {
         "re_number_density": (1.5, 4.5),
@@ -99,7 +103,8 @@ class Numerics:
         "curvature_smoothing": (0, 64),
         "re_interface_source": (1.5, 4.5),
     }
-    CHOICES = {"source_term": SOURCE_TERMS, "solver": SOLVERS, "gradient": GRADIENTS}
+    CHOICES = {"source_term": SOURCE_TERMS, "solver": SOLVERS, "gradient": GRADIENTS,
+               "gas_source_weight": GAS_SOURCE_WEIGHTS}
 
     def check(self) -> Numerics:
         for name, (lo, hi) in self.RANGES.items():
@@ -155,6 +160,7 @@ class LatticeConstants:
     n0_lap: float      # at re_lap
     re_iface: float    # the interface rows' source radius (re_interface_source)
     n0_iface: float    # at re_iface
+    n0_wendland: float  # the Wendland weight's lattice sum at re_n (the gas's source)
     lam: float         # lambda at re_lap [m^2]
 
     @classmethod
@@ -171,6 +177,7 @@ class LatticeConstants:
             n0_lap=operators.lattice_number_density(dim, num.re_laplacian),
             re_iface=num.re_interface_source * spacing,
             n0_iface=operators.lattice_number_density(dim, num.re_interface_source),
+            n0_wendland=operators.lattice_wendland_density(dim, num.re_number_density),
             lam=operators.lattice_lambda(dim, num.re_laplacian, spacing),
         )
 

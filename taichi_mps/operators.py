@@ -2,7 +2,8 @@
 
 w(r) = re/r - 1 for 0 < r < re. The operators built on it (number density, Laplacian
 Eq. (1), gradient Eq. (6)) are per-pair tasks run through
-:meth:`taichi_mps.neighbors.NeighborList.for_each`, the one neighbour loop.
+:meth:`taichi_mps.neighbors.NeighborList.for_each`, the one neighbour loop. (One other
+weight: Wendland's bell, which the gas's PPE source reads n with.)
 """
 
 from __future__ import annotations
@@ -23,6 +24,17 @@ def weight(r, re):
     return w
 
 
+@ti.func
+def wendland(r, re):
+    """Wendland's C2 kernel (1 - q)^4 (1 + 4q), q = r/re (0 outside re), unnormalised: a
+    bell-shaped weight, finite at r = 0, for the gas's PPE source (pressure/two_fluid.py)."""
+    w = 0.0
+    if r < re:
+        q = r / re
+        w = (1.0 - q) ** 4 * (1.0 + 4.0 * q)
+    return w
+
+
 def lattice_offsets(dim: int, radius: float) -> np.ndarray:
     """Offsets (in spacings) of the lattice neighbours j != i with |r_ij| < radius."""
     k = int(math.ceil(radius))
@@ -35,6 +47,12 @@ def lattice_number_density(dim: int, re: float) -> float:
     """n0 = sum_j w(|r_ij|) over a full lattice, re in spacings (independent of l0)."""
     r = np.linalg.norm(lattice_offsets(dim, re), axis=1)
     return float(np.sum(re / r - 1.0))
+
+
+def lattice_wendland_density(dim: int, re: float) -> float:
+    """The sum of the Wendland weight over a full lattice, re in spacings."""
+    q = np.linalg.norm(lattice_offsets(dim, re), axis=1) / re
+    return float(np.sum((1.0 - q) ** 4 * (1.0 + 4.0 * q)))
 
 
 def _first_row_offsets(dim: int, re: float) -> np.ndarray:

@@ -199,6 +199,25 @@ def test_gas_sliding_past_the_liquid_moves_its_source_reading_less():
     assert abs(n_source.mean() - 1.0) < 1e-3, n_source.mean()
 
 
+def test_merging_bubbles_keep_their_gas_within_one_and_a_half_percent():
+    """The stress case bubbles_merging (R = 12 l0, one liquid row between the bubbles) over
+    its first 500 steps, in which the two merge: the gas's Voronoi volume stays within
+    1.5% (+0.7% at step 500) with its PPE source read by the Wendland bell. Read with
+    re/r - 1, the disordering merged gas grew +2.8% by step 500 while its n stayed at
+    n0 (pressure/two_fluid.py, "The gas's source")."""
+    from taichi_mps.stress_bubbles import bubbles_merging
+
+    sim = bubbles_merging(True).sim
+    assert sim.numerics.gas_source_weight == "wendland"
+    v0 = vb.gas_volume(sim.state(), sim.spacing)
+    worst = 0.0
+    for _ in range(10):
+        sim.advance(50)
+        worst = max(worst, abs(vb.gas_volume(sim.state(), sim.spacing) / v0 - 1.0))
+    assert vb.gas_pieces(sim.state(), sim.spacing) == 1
+    assert worst < 0.015, worst
+
+
 def test_a_wall_never_draws_the_gas_into_itself():
     """To a gas particle a wall is a wall site at the particle's own pressure, as the
     liquid is (the paper: for the gas, the liquid is treated as the walls are). With the

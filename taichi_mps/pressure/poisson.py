@@ -61,7 +61,7 @@ gradients, and so the motion, do not depend on it.
 
 import taichi as ti
 
-from ..operators import weight
+from ..operators import weight, wendland
 from ..particles import EXCLUDED, Kind
 from ..runtime import REAL
 from .solvers import SOLVERS
@@ -97,13 +97,19 @@ class PressurePoisson:
         self.iface_slot = self.pair_sums
         self.pair_sums += 2 if self.interface_reading else 0
         self.iface_scale = lattice.n0 / lattice.n0_iface
+        # two fluids: the gas rows read n* and n^k with the Wendland weight (two_fluid.py,
+        # "The gas's source"), in two slots
+        self.gas_wendland = self.two_fluid and numerics.gas_source_weight == "wendland"
+        self.wendland_slot = self.pair_sums
+        self.pair_sums += 2 if self.gas_wendland else 0
+        self.wendland_scale = lattice.n0 / lattice.n0_wendland
         self.dirichlet_rows = ti.field(ti.i32, ())
         # free-surface rows of the last solve: p = 0 there, or half a spacing out with the
         # surface offset; either anchors the pressure level (no gauge, negative p clipped)
         self.surface_rows = 0
         cap, width = particles.capacity, neighbors.max_neighbors
-        self.source = SOURCES[numerics.source_term](particles, lattice, numerics,
-                                                    interface_reading=self.interface_reading)
+        self.source = SOURCES[numerics.source_term](
+            particles, lattice, numerics, readings=self.interface_reading or self.gas_wendland)
         self.col = ti.field(ti.i32, (cap, width))
         self.w = ti.field(REAL, (cap, width))
         self.row_length = ti.field(ti.i32, cap)
@@ -125,12 +131,14 @@ class PressurePoisson:
         #        test or two fluids), sum w e_ij over the gas (re_lap; dim components, only
         #        with two fluids), sum w r_ij (re_lap, the row's neighbours; dim components,
         #        only with the surface offset), n* and n^k at re_iface (only with two
-        #        fluids)]
+        #        fluids), n* and n^k with the Wendland weight (two fluids)]
         kind_j = self.p.kind[j]
         if kind_j != Kind.INACTIVE:
             acc[0] += weight(r, self.lat.re_n)
             if ti.static(self.interface_reading):
                 acc[self.iface_slot] += weight(r, self.lat.re_iface)
+            if ti.static(self.gas_wendland):
+                acc[self.wendland_slot] += wendland(r, self.lat.re_n)
             if ti.static(self.sided):
                 for a in ti.static(range(self.p.dim)):
                     acc[9 + a] += weight(r, self.lat.re_n) * rij[a] / r
@@ -145,6 +153,8 @@ class PressurePoisson:
                     acc[1] += weight(r_start, self.lat.re_n)
                     if ti.static(self.interface_reading):
                         acc[self.iface_slot + 1] += weight(r_start, self.lat.re_iface)
+                    if ti.static(self.gas_wendland):
+                        acc[self.wendland_slot + 1] += wendland(r_start, self.lat.re_n)
             if ti.static(self.source.needs_divergence):
                 if kind_j != Kind.DUMMY and r < self.lat.re_grad:
                     du = self.p.velocity[j] - self.p.velocity[i]
@@ -212,6 +222,8 @@ class PressurePoisson:
         acc[6] += weight(r, self.lat.re_n)
         if ti.static(self.interface_reading):
             acc[self.iface_slot] += weight(r, self.lat.re_iface)
+        if ti.static(self.gas_wendland):
+            acc[self.wendland_slot] += wendland(r, self.lat.re_n)
         if ti.static(self.sided):
             for a in ti.static(range(self.p.dim)):
                 acc[9 + a] += weight(r, self.lat.re_n) * riv[a] / r
@@ -219,6 +231,8 @@ class PressurePoisson:
             acc[1] += weight(r, self.lat.re_n)
             if ti.static(self.interface_reading):
                 acc[self.iface_slot + 1] += weight(r, self.lat.re_iface)
+            if ti.static(self.gas_wendland):
+                acc[self.wendland_slot + 1] += wendland(r, self.lat.re_n)
 
     @ti.kernel
     def _assemble(self):
@@ -270,6 +284,11 @@ class PressurePoisson:
                         n_source = acc[self.iface_slot] * self.iface_scale
                         n_source_start = acc[self.iface_slot + 1] * self.iface_scale
                         reading = 1
+                if ti.static(self.gas_wendland):
+                    if self.coupling.is_gas(i):
+                        n_source = acc[self.wendland_slot] * self.wendland_scale
+                        n_source_start = acc[self.wendland_slot + 1] * self.wendland_scale
+                        reading = 2
                 s = self.source.value(i, n_source, n_source_start, acc[4], dt, reading)
                 self.rhs[i] = rho * s * self.scale + compress * p.pressure[i]
                 if ti.static(self.two_fluid):

@@ -38,9 +38,10 @@ rise (l0 = 4e-4 m) the fixed gamma = 0.003 shed 20 gas particles at dt = 1e-4 s,
 (46.7 ms), the rise velocity stayed within 2% from dt = 1e-4 to 1e-5 s (BENCHMARKS.md).
 
 With two fluids, the liquid rows at the gas read n* and n^k at re_interface_source
-(3.1 l0) instead of re_number_density (``reading`` 1; pressure/two_fluid.py says why). A
-row that changes reading between two steps has no n^{k-1} of its reading, and takes
-n^{k-1} = n^k for that step, as on the first step.
+(3.1 l0) instead of re_number_density (``reading`` 1), and the gas rows read them with
+the Wendland weight (``reading`` 2), each normalised to n0 on the lattice
+(pressure/two_fluid.py says why). A row that changes reading between two steps has no
+n^{k-1} of its reading, and takes n^{k-1} = n^k for that step, as on the first step.
 
 n^k is the number density at the start of the step. Since r* = r^k + dt u* exactly,
 each pair's r^k_ij is recovered from r*_ij as r*_ij - dt (u*_j - u*_i), so n^k comes
@@ -58,7 +59,7 @@ class StandardSource:
     needs_start_density = False
     needs_divergence = False
 
-    def __init__(self, particles, lattice, numerics, interface_reading=False):
+    def __init__(self, particles, lattice, numerics, readings=False):
         self.n0 = lattice.n0
         self.relaxation = numerics.relaxation
 
@@ -73,22 +74,23 @@ class MixedSource:
     needs_start_density = True
     needs_divergence = False
 
-    def __init__(self, particles, lattice, numerics, interface_reading=False):
+    def __init__(self, particles, lattice, numerics, readings=False):
         self.n0 = lattice.n0
         self.beta, self.gamma = numerics.mixed_beta, numerics.mixed_gamma
         self.relaxation_time = numerics.mixed_relaxation_time   # 0: gamma per step
         # n^{k-1}: the start-of-step density of the previous step; < 0 before the first;
-        # and the reading it was taken in (0: re_number_density, 1: re_interface_source)
+        # and the reading it was taken in (readings: some rows read n otherwise, 0: the
+        # MPS weight at re_number_density, 1: at re_interface_source, 2: the Wendland bell)
         self.previous = ti.field(REAL, particles.capacity)
         self.previous.fill(-1.0)
-        self.interface_reading = interface_reading
-        if interface_reading:
+        self.readings = readings
+        if readings:
             self.previous_reading = ti.field(ti.i8, particles.capacity)
 
     @ti.func
     def value(self, i, n_star, n_start, div_sum, dt, reading):
         n_prev = self.previous[i]
-        if ti.static(self.interface_reading):
+        if ti.static(self.readings):
             if self.previous_reading[i] != reading:
                 n_prev = -1.0
             self.previous_reading[i] = ti.cast(reading, ti.i8)
@@ -122,7 +124,7 @@ class DivergenceSource:
     needs_start_density = False
     needs_divergence = True
 
-    def __init__(self, particles, lattice, numerics, interface_reading=False):
+    def __init__(self, particles, lattice, numerics, readings=False):
         self.n0 = lattice.n0
         self.gamma = numerics.divergence_gamma
         self.div_coefficient = particles.dim / lattice.n0_grad
