@@ -7,6 +7,7 @@ weights too (each against its own lattice value), beside the reading of a weight
 followed the cells (1 / mean cell - 1).
 
     python benchmarks/gas_arrangement.py [--case bubbles_merging] [--steps 200 400 1000 3000]
+        [--set gas_source_weight=mps ...]
 """
 
 import argparse
@@ -20,6 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bubble_pressure_level import WEIGHTS  # noqa: E402
 
+from taichi_mps.cli import _value  # noqa: E402
 from taichi_mps.operators import lattice_offsets  # noqa: E402
 from taichi_mps.particles import Kind  # noqa: E402
 from taichi_mps.stress_bubbles import TWO_FLUID_CASES  # noqa: E402
@@ -35,8 +37,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", choices=sorted(TWO_FLUID_CASES), default="bubbles_merging")
     ap.add_argument("--steps", type=int, nargs="+", default=[200, 400, 1000, 3000])
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="numerics for the case, e.g. gas_source_weight=mps")
     args = ap.parse_args(argv)
-    sim = TWO_FLUID_CASES[args.case](True).sim
+    numerics = {k: _value(v) for k, _, v in (item.partition("=") for item in args.set)}
+    sim = TWO_FLUID_CASES[args.case](True, **numerics).sim
     l0, re = sim.spacing, sim.lattice.re_n
     lattice_r = np.linalg.norm(lattice_offsets(sim.dim, re / l0), axis=1)   # in l0
 

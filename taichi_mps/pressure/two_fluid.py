@@ -96,11 +96,14 @@ l0 = 1e-4 m, rho 71.25 / 1.25, sigma = 0.01 N/m, dt = 1e-5 s; notes in BENCHMARK
   re/r - 1 grows without bound as r falls, so a gas that disorders at a fixed volume
   reads a higher n, and a PPE that holds n at n0 lets the volume grow. In the stress
   case bubbles_merging the merged gas's Voronoi cells grew 2.5% while its n stayed
-  within 0.1% of n0; over the same particles the bell read -2.35%
-  (benchmarks/gas_arrangement.py). With the bell the three two-fluid stress cases keep
-  their gas within 1.2% instead of 2.4-3.0%, and Hysing's case 1 within 1.1% instead
-  of 4.2% (BENCHMARKS.md, "The gas's source read with a bell"). The liquid keeps re/r -
-  1: a bell as every row's source weight broke the resting column (the seventeenth
+  within 0.1% of n0; over the same particles the bell read -2.35%, near the -2.41% a
+  weight that followed the cells would (benchmarks/gas_arrangement.py). That holds for
+  the gas's own arrangement, whose pairs the collisions keep beyond ~0.8 l0, not for
+  any disorder: on a lattice jittered by 0.1 l0 at a fixed density (close pairs
+  included) the bell reads +4.5%, re/r - 1 +3.5%. With the bell the three two-fluid
+  stress cases keep their gas within 1.2% instead of 2.4-3.0%, and Hysing's case 1
+  within 1.1% instead of 4.2% (BENCHMARKS.md, "The gas's source read with a bell").
+  The liquid keeps re/r - 1: a bell as every row's source weight broke the resting column (the seventeenth
   session, with collisions at 0.5 l0), whose particles the singular weight's
   over-reading of close pairs keeps apart; the gas has no column to hold, and the
   collisions at 0.9 l0 keep its pairs apart.
