@@ -49,14 +49,12 @@ class ExplicitStage:
             self.backup_position[i] = p.position[i]
             self.backup_velocity[i] = p.velocity[i]
             self.backup_pressure[i] = p.pressure[i]
-            if p.kind[i] == Kind.FLUID:
+            # An inlet/outlet image (MIRROR) moves with its particle's velocity, so the
+            # PPE sees the pair at the spacing the lattice continues (inflow_outflow.py).
+            if p.kind[i] == Kind.FLUID or p.kind[i] == Kind.MIRROR:
                 if ti.static(len(self.forces) > 0):
-                    p.velocity[i] = self.velocity_star[i]
-                p.position[i] += dt * p.velocity[i]
-                self.nb.track_displacement(i)
-            elif p.kind[i] == Kind.MIRROR:
-                # An inlet/outlet image moves with its particle, so the PPE sees the
-                # pair at the spacing the lattice continues (effects/inflow_outflow.py).
+                    if p.kind[i] == Kind.FLUID:
+                        p.velocity[i] = self.velocity_star[i]
                 p.position[i] += dt * p.velocity[i]
                 self.nb.track_displacement(i)
 
