@@ -29,6 +29,16 @@ to gamma per step.
 
 Collisions act on pairs closer than 0.9 l0, the default (why: effects/collision.py);
 ``--set collision_distance=0.5`` gives the textbook's 0.5 l0.
+
+Particle shifting is on, as in scenes/hysing_bubble.py (A = 2 with Lind et al.'s
+anti-pairing term, R = 0.2; effects/shifting.py). It is not the paper's. Without it the
+liquid lines up into lanes with gaps between them where it flows past the bubble, and
+grows as it disorders: by t = 0.1 s its top rose 1.44% of the depth at l0 = 2.5e-4 m
+(0.32% shifted), and the sphere-cap bubble was a pointed, skirted cap with liquid
+channels inside; under two merging bubbles (taichi_mps/stress_bubbles.py) the lanes
+opened a gap and pinched two gas particles off the merged bubble's rear. Shifted, the
+bubbles rise 1-23% slower (BENCHMARKS.md, "Shifting in the two-fluid scenes").
+``--set shifting=0`` switches it off.
 """
 
 import math
@@ -78,7 +88,8 @@ def build(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, gas_density=GAS_DENSITY
     y0 = center_height or max(0.010, 0.5 * d + 0.004)
     scene.bubble(gas, center=(0.5 * WIDTH, y0), radius=0.5 * d)
     scene.gravity = (0.0, -9.81)
-    return scene, {"dt": dt, "source_term": "mixed", "mixed_relaxation_time": RELAXATION_TIME}
+    return scene, {"dt": dt, "source_term": "mixed", "mixed_relaxation_time": RELAXATION_TIME,
+                   "shifting": 2.0, "shifting_pairing": 0.2}
 
 
 if __name__ == "__main__":

@@ -4,7 +4,8 @@ two-fluid model or its surface tension changes:
     taichi-mps stress bubble_ratio_1000 bubble_near_wall bubbles_merging [--long]
 
 They use the model where it currently works (README "Two fluids"): nu_l = 1e-4 m^2/s,
-sigma = 0.01 N/m, R >= 12 l0, l0 = 1e-4 m, dt = 1e-5 s, the Eq. (3) source.
+sigma = 0.01 N/m, R >= 12 l0, l0 = 1e-4 m, dt = 1e-5 s, the Eq. (3) source, and the
+particle shifting of the two-fluid scenes (A = 2, R = 0.2: scenes/bubble_rise.py says why).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ LIQUID = dict(density=71.25, kinematic_viscosity=1.0e-4, surface_tension=0.01)
 GAS_VISCOSITY = 1.44e-5
 BUBBLE_SPACING = 1.0e-4
 BUBBLE_DT = 1.0e-5
+SCENE_NUMERICS = {"source_term": "mixed", "shifting": 2.0, "shifting_pairing": 0.2}
 
 
 def _bubbles(centres, radius, width, gas_density=1.25, height=None, **numerics):
@@ -37,7 +39,7 @@ def _bubbles(centres, radius, width, gas_density=1.25, height=None, **numerics):
     for c in centres:
         scene.bubble(gas, center=c, radius=radius)
     scene.gravity = (0.0, -G)
-    sim = mps.Simulation(scene, dt=BUBBLE_DT, **{"source_term": "mixed", **numerics})
+    sim = mps.Simulation(scene, dt=BUBBLE_DT, **{**SCENE_NUMERICS, **numerics})
     return sim, liquid
 
 

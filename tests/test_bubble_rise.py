@@ -34,10 +34,10 @@ def test_coarse_bubble_rises_in_one_piece():
 def test_the_scenes_ellipsoidal_bubble_keeps_its_gas_within_five_percent():
     """scenes/bubble_rise.py at the CI scale (l0 = 4e-4 m, dt = 1e-4 s) over the 0.04 s in
     which the gas grew most: with collisions at 0.9 l0 its Voronoi volume stays within
-    the issue's 5% (+3.1%, its most to 0.1 s, with the gas's source read by the bell;
-    +4.3% with re/r - 1; +11.8% with 0.5 l0, whose pairs the number density read as
-    crowding; BENCHMARKS.md, "The collision distance", "The gas's source read with a
-    bell")."""
+    the issue's 5% (+1.8% by 0.04 s and +3.0% to 0.1 s with the gas's source read by the
+    bell and the scene's shifting; +4.3% to 0.1 s with re/r - 1; +11.8% with 0.5 l0,
+    whose pairs the number density read as crowding; BENCHMARKS.md, "The collision
+    distance", "The gas's source read with a bell", "Shifting in the two-fluid scenes")."""
     r = vb.bubble_rise(case="ellipsoidal", spacing=4e-4, dt=1e-4, until=0.04, frames=False)
     assert r["stopped_by"] == "time"
     assert r["volume_max"] < 1.05 and r["volume_min"] > 0.95, r

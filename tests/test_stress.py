@@ -16,7 +16,7 @@ KNOWN_FAILURES = {
         "the Eq. (4) source turns a 0.5 l0 pair into a kick of ~7 m/s (Eq. (3) does not)",
     ("bubbles_merging", "pieces_end"):
         "the one-row film between the bubbles does not drain within 150 steps (the long run "
-        "merges them, shedding single gas particles)",
+        "merges them by step 200 into one bubble)",
 }
 
 

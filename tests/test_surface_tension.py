@@ -43,14 +43,15 @@ def test_a_curvature_with_no_tangential_neighbours_stays_out_of_the_jump():
     band neighbour along its normal. Its curvature came out as 9.5e8 1/m (1/R = 293),
     the smoothing spread it over the liquid above as a jump of up to 4.6e5 Pa, and step
     292 threw the liquid out at 138 m/s. Such a particle has no curvature of its own now
-    (effects/surface_tension.py). With the collision distance of that run, 0.5 l0: at the
-    default 0.9 l0 the gas does not line up so within the 300 steps."""
+    (effects/surface_tension.py). With the collision distance of that run, 0.5 l0, and
+    without the scene's shifting, as that run: at the default 0.9 l0 the gas does not
+    line up so within the 300 steps."""
     from taichi_mps.validation import _simulation
 
     with warnings.catch_warnings():   # the tank's height is snapped to whole spacings
         warnings.simplefilter("ignore", UserWarning)
         _, sim = _simulation("bubble_rise.py", {"spacing": 0.036 / 63, "dt": 1.5e-4,
-                                                "collision_distance": 0.5})
+                                                "collision_distance": 0.5, "shifting": 0.0})
     st = next(e for e in sim.explicit.effects if e.name == "surface_tension")
     undefined = 0
     for _ in range(300):

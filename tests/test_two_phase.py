@@ -199,22 +199,26 @@ def test_gas_sliding_past_the_liquid_moves_its_source_reading_less():
     assert abs(n_source.mean() - 1.0) < 1e-3, n_source.mean()
 
 
-def test_merging_bubbles_keep_their_gas_within_one_and_a_half_percent():
+def test_merging_bubbles_stay_one_bubble_and_keep_their_gas_within_one_and_a_half_percent():
     """The stress case bubbles_merging (R = 12 l0, one liquid row between the bubbles) over
-    its first 500 steps, in which the two merge: the gas's Voronoi volume stays within
-    1.5% (+0.7% at step 500) with its PPE source read by the Wendland bell. Read with
-    re/r - 1, the disordering merged gas grew +2.8% by step 500 while its n stayed at
-    n0 (pressure/two_fluid.py, "The gas's source")."""
+    its first 1600 steps: the two merge by step 200 and stay one bubble, and the gas's
+    Voronoi volume stays within 1.5% (+1.1% at most, with its PPE source read by the
+    Wendland bell; re/r - 1 grew +2.8% by step 500, pressure/two_fluid.py). Without the
+    scene's particle shifting the liquid under the merged bubble lined up into lanes with
+    a gap between them, and the bubble's rear lost two particles at step ~1500
+    (scenes/bubble_rise.py, BENCHMARKS.md "Shifting in the two-fluid scenes")."""
     from taichi_mps.stress_bubbles import bubbles_merging
 
     sim = bubbles_merging(True).sim
-    assert sim.numerics.gas_source_weight == "wendland"
+    assert sim.numerics.gas_source_weight == "wendland" and sim.numerics.shifting > 0
     v0 = vb.gas_volume(sim.state(), sim.spacing)
-    worst = 0.0
-    for _ in range(10):
-        sim.advance(50)
-        worst = max(worst, abs(vb.gas_volume(sim.state(), sim.spacing) / v0 - 1.0))
-    assert vb.gas_pieces(sim.state(), sim.spacing) == 1
+    worst, pieces = 0.0, []
+    for _ in range(16):
+        sim.advance(100)
+        s = sim.state()
+        worst = max(worst, abs(vb.gas_volume(s, sim.spacing) / v0 - 1.0))
+        pieces.append(vb.gas_pieces(s, sim.spacing))
+    assert pieces[2:] == [1] * 14, pieces
     assert worst < 0.015, worst
 
 
