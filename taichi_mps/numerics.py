@@ -63,7 +63,7 @@ class Numerics:
     shifting: float = 0.0            # particle shifting coefficient A; 0 switches it off
     #                                  (effects/shifting.py; 2 is Skillen et al.'s value)
     shifting_pairing: float = 0.0    # R of Lind et al.'s anti-pairing factor in shifting
-    #                                  (0: off; 0.2: theirs; on in scenes/hysing_bubble.py)
+    #                                  (0: off; 0.2: theirs; on in the two-fluid scenes)
     courant_limit: float = 0.4       # the run stops when max|u| dt / l0 exceeds it
     adaptive_courant: float = 0.0    # > 0: each step's dt = min(the scene's dt, this x l0 /
     #                                  max|u| of the last step); 0: the scene's dt throughout

@@ -30,7 +30,9 @@ the Courant limit (6.42 m/s), its fastest particles at t = 0.8 gas in the bubble
 lower half (0.47 m/s, twice the bubble's rise); next to free-surface particles too, the
 paper's coarse 57:1 case (l0 = 4e-4 m) threw particles out of the tank at t = 0.0825
 s. It is off by default: it has been measured on the two-fluid cases and the dam break
-only (BENCHMARKS.md).
+only (BENCHMARKS.md). The two-fluid scenes (scenes/bubble_rise.py, hysing_bubble.py) and
+stress cases turn it on with R = 0.2: without it the liquid under two merging bubbles
+lined up into lanes with a gap that cut gas off the merged bubble's rear.
 
 *The limit.* A shift moves a particle at most a quarter of the distance to its nearest
 neighbour, so two particles shifted towards each other can at most halve their gap. Why:
