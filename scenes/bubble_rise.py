@@ -89,7 +89,7 @@ def build(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, gas_density=GAS_DENSITY
     scene.bubble(gas, center=(0.5 * WIDTH, y0), radius=0.5 * d)
     scene.gravity = (0.0, -9.81)
     return scene, {"dt": dt, "source_term": "mixed", "mixed_relaxation_time": RELAXATION_TIME,
-                   "shifting": 2.0, "shifting_pairing": 0.2}
+                   **mps.TWO_FLUID_SHIFTING}
 
 
 if __name__ == "__main__":

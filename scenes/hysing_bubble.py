@@ -62,7 +62,7 @@ def build(case=1, spacing=1.0 / 80, dt=1.0e-3, headroom=0.25):
     scene.block(liquid, lo=(0.0, 0.0), hi=(WIDTH, DEPTH))
     scene.bubble(gas, center=CENTER, radius=RADIUS)
     scene.gravity = (0.0, -GRAVITY)
-    return scene, {"dt": dt, "source_term": "mixed", "shifting": 2.0, "shifting_pairing": 0.2}
+    return scene, {"dt": dt, "source_term": "mixed", **mps.TWO_FLUID_SHIFTING}
 
 
 if __name__ == "__main__":

@@ -23,6 +23,9 @@ SOURCE_TERMS = ("standard", "mixed", "divergence")
 SOLVERS = ("cg", "jacobi", "direct")
 GRADIENTS = ("min", "difference")
 GAS_SOURCE_WEIGHTS = ("wendland", "mps")
+# The shifting the two-fluid scenes and stress cases take (effects/shifting.py; why:
+# scenes/bubble_rise.py, scenes/hysing_bubble.py).
+TWO_FLUID_SHIFTING = {"shifting": 2.0, "shifting_pairing": 0.2}
 
 
 @dataclass

@@ -24,7 +24,7 @@ LIQUID = dict(density=71.25, kinematic_viscosity=1.0e-4, surface_tension=0.01)
 GAS_VISCOSITY = 1.44e-5
 BUBBLE_SPACING = 1.0e-4
 BUBBLE_DT = 1.0e-5
-SCENE_NUMERICS = {"source_term": "mixed", "shifting": 2.0, "shifting_pairing": 0.2}
+SCENE_NUMERICS = {"source_term": "mixed", **mps.TWO_FLUID_SHIFTING}
 
 
 def _bubbles(centres, radius, width, gas_density=1.25, height=None, **numerics):
