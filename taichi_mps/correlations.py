@@ -21,6 +21,22 @@ logarithm off:
   denominator vanishes at Re_d = 7.4, so by Re_d ~ 3 it inflates the drag);
 - Stokes midway between two walls a distance h from its axis (no inertia): D = ln(h / a)
   - 0.4157, from Faxen's ln(h / a) - 0.9157 for the rigid cylinder, to O((a / h)^2).
+
+For a 2D cap bubble (large Eo: gravity and inertia shape it, surface tension does not)
+the reference is its nose (:func:`cap_2d_bubble_velocity`): Davies & Taylor's (1950)
+argument on a cylinder instead of a sphere. Potential flow past the nose, a circle of
+radius R, has the surface speed 2 U sin(theta) (a sphere's: 3/2 U sin(theta)); the
+normal stress there, Bernoulli's pressure minus the viscous normal stress 2 mu du_r/dr =
+-4 mu U cos(theta) / R of the same flow (Joseph 2003, J. Fluid Mech. 488:213, "viscous
+potential flow"), must equal the gas's pressure less sigma / R. Its theta^2 terms give
+
+    U^2 + (nu_l / R) U - (rho_l - rho_g) g R / (4 rho_l) = 0,
+
+so U = sqrt(g' R) / 2 without viscosity (Davies & Taylor's 3D one is 2/3 sqrt(g' R);
+Collins 1965, J. Fluid Mech. 22:763, treats the plane bubble: cited from memory, its
+number not checked here). On a sphere the same steps give Joseph's 3D formula (C_D = 6
++ 32 / Re), which he found to agree with Bhaga & Weber's (1981) caps. The nose is taken
+round (Joseph's s = 0); walls are not in it.
 """
 
 from __future__ import annotations
@@ -89,6 +105,18 @@ def round_2d_bubble_reference(d, rho_l, rho_g, mu_l, sigma, half_width, g=G):
         return None
     return {"oseen": oseen,
             "walls": round_2d_bubble_velocity(d, rho_l, rho_g, mu_l, half_width, g)}
+
+
+def cap_2d_bubble_velocity(nose_radius, rho_l, rho_g, mu_l, g=G):
+    """{"inviscid": U, "viscous": U} of a 2D cap bubble whose nose has the radius of
+    curvature ``nose_radius`` (module docstring): sqrt(g' R) / 2, and the root of the
+    viscous-potential-flow quadratic."""
+    if not nose_radius > 0.0:
+        raise ValueError(f"nose_radius must be > 0 m, got {nose_radius!r}")
+    reduced_g = g * (rho_l - rho_g) / rho_l
+    half = 0.5 * mu_l / (rho_l * nose_radius)   # half the quadratic's linear coefficient
+    return {"inviscid": 0.5 * math.sqrt(reduced_g * nose_radius),
+            "viscous": math.sqrt(half * half + 0.25 * reduced_g * nose_radius) - half}
 
 
 def terminal_velocity(d, rho_l, rho_g, mu_l, sigma, g=G):

@@ -268,6 +268,8 @@ def _run_sampled(sim, until: float, every: float, sample, writer=None,
     return stopped, cost
 
 
+#: Grace's spherical-cap region starts near this Eotvos number (REFERENCES.md)
+CAP_EOTVOS = 40.0
 SERIES = ("t", "velocity", "volume", "bubble_volume", "shed", "aspect")   # bubble_rise's
 
 
@@ -314,15 +316,23 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
     # premises fail)
     round_2d = correlations.round_2d_bubble_reference(
         d, liquid.density, gas.density, mu_l, liquid.surface_tension, 0.5 * module.WIDTH)
+    eo = correlations.eotvos(d, liquid.density, gas.density, liquid.surface_tension)
+    # a cap (Grace's region, Eo > CAP_EOTVOS): the 2D cap theory on its final nose
+    nose = nose_circle(bubble_outline(state, sim.spacing))[1] if eo > CAP_EOTVOS else None
+    cap_2d = (correlations.cap_2d_bubble_velocity(nose, liquid.density, gas.density, mu_l)
+              if nose else None)
     result = {
         "case": case, "spacing": spacing, "dt": dt, "diameter": d,
-        "eotvos": correlations.eotvos(d, liquid.density, gas.density, liquid.surface_tension),
+        "eotvos": eo,
         "morton": correlations.morton(liquid.density, gas.density, mu_l, liquid.surface_tension),
         "density_ratio": liquid.density / gas.density,
         "terminal_velocity": v_terminal, "terminal": drift < 0.03, "window_drift": drift,
         "tomiyama_velocity": predicted, "error": v_terminal / predicted - 1.0,
         "round_2d_oseen_velocity": round_2d["oseen"] if round_2d else None,
         "round_2d_walls_velocity": round_2d["walls"] if round_2d else None,
+        "nose_radius": nose,
+        "cap_2d_inviscid_velocity": cap_2d["inviscid"] if cap_2d else None,
+        "cap_2d_viscous_velocity": cap_2d["viscous"] if cap_2d else None,
         "reynolds": liquid.density * v_terminal * d / mu_l,
         "aspect_ratio": aspect_ratio(state, sim.spacing), "pieces": gas_pieces(state, sim.spacing),
         "volume_min": float(np.min(volume)), "volume_max": float(np.max(volume)),
@@ -348,6 +358,11 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
                        label="round 2D bubble, Oseen drag (unbounded)")
             ax.axhline(round_2d["walls"], color="C3", ls=":",
                        label="round 2D bubble, Stokes drag between the walls")
+        if cap_2d:
+            ax.axhline(cap_2d["inviscid"], color="C2", ls=":",
+                       label=f"2D cap, final nose R = {nose * 1e3:.1f} mm: inviscid")
+            ax.axhline(cap_2d["viscous"], color="C3", ls=":",
+                       label="2D cap: viscous potential flow")
         ax.set(xlabel="t [s]", ylabel="rise velocity [m/s]",
                title=f"{case}: d = {d * 1e3:.1f} mm, Eo = {result['eotvos']:.2g}, "
                      f"M = {result['morton']:.2g}")
@@ -394,10 +409,16 @@ def shapes_figure(results: list, out, at: dict | None = None) -> Path:
         c = x[main].mean(axis=0)   # centred on the bubble; shed gas drawn too, lighter
         ax.plot((x[main, 0] - c[0]) * 1e3, (x[main, 1] - c[1]) * 1e3, ".", ms=3)
         ax.plot((x[~main, 0] - c[0]) * 1e3, (x[~main, 1] - c[1]) * 1e3, ".", ms=3, alpha=0.3)
+        title = (f"{r['case']}, t = {float(s['time']):.3f} s: E = {aspect_ratio(s, r['spacing']):.2f}\n"
+                 f"V = {r['terminal_velocity']:.3f} m/s ({r['error']:+.0%} vs Tomiyama)")
+        if r.get("nose_radius"):   # a cap: its nose circle, dashed
+            centre, radius = nose_circle(bubble_outline(s, r["spacing"]))
+            arc = np.linspace(-0.5, 0.5, 50) * np.pi
+            ax.plot((centre[0] - c[0] + radius * np.sin(arc)) * 1e3,
+                    (centre[1] - c[1] + radius * np.cos(arc)) * 1e3, "k--", lw=0.8)
+            title += f"\nnose R = {radius * 1e3:.1f} mm (dashed)"
         ax.set_aspect("equal")
-        ax.set(title=f"{r['case']}, t = {float(s['time']):.3f} s: E = {aspect_ratio(s, r['spacing']):.2f}\n"
-                     f"V = {r['terminal_velocity']:.3f} m/s ({r['error']:+.0%} vs Tomiyama)",
-               xlabel="x [mm]", ylabel="y [mm]")
+        ax.set(title=title, xlabel="x [mm]", ylabel="y [mm]")
     _save(fig, out, "shapes")
     return out / "shapes.png"
 
@@ -427,13 +448,10 @@ def column_flux(state: dict, height: float, spacing: float) -> float:
     return float(state["velocity"][band, 1].mean()) if band.any() else 0.0
 
 
-def circularity(state: dict, spacing: float, gas: int = 1) -> float:
-    """Hysing et al.'s degree of circularity, pi d_a / P_b: the perimeter of the circle of
-    the bubble's area over the bubble's perimeter (1 for a circle). The bubble's outline
-    is the 0.5 contour of the gas fraction, the particles' fluid smoothed over 3 l0
-    (weights (1 - r / 3 l0)^2) on a grid of l0 / 4; of its contour lines, the one that
-    encloses the most area. The lattice's steps still lengthen the outline: a lattice
-    disc of R = 10 or 20 l0 reads 0.99 (tests/test_bubble_rise.py); with 1.5 l0, 0.95."""
+def bubble_outline(state: dict, spacing: float, gas: int = 1) -> np.ndarray:
+    """The bubble's outline, a closed polyline (n, 2): the 0.5 contour of the gas
+    fraction, the particles' fluid smoothed over 3 l0 (weights (1 - r / 3 l0)^2) on a grid
+    of l0 / 4; of its contour lines, the one that encloses the most area."""
     from contourpy import contour_generator
     from scipy.spatial import cKDTree
 
@@ -450,13 +468,42 @@ def circularity(state: dict, spacing: float, gas: int = 1) -> float:
     of_gas = np.bincount(pairs.row, w * is_gas[pairs.col], minlength=len(grid))
     fraction = np.divide(of_gas, total, out=np.zeros_like(total), where=total > 0)
     lines = contour_generator(x=gx, y=gy, z=fraction.reshape(len(gy), len(gx))).lines(0.5)
+    return max(lines, key=_enclosed_area)
 
-    def area(line):
-        return 0.5 * abs(np.dot(line[:-1, 0], line[1:, 1]) - np.dot(line[1:, 0], line[:-1, 1]))
 
-    outline = max(lines, key=area)
+def _enclosed_area(line: np.ndarray) -> float:
+    return 0.5 * abs(np.dot(line[:-1, 0], line[1:, 1]) - np.dot(line[1:, 0], line[:-1, 1]))
+
+
+def circularity(state: dict, spacing: float, gas: int = 1) -> float:
+    """Hysing et al.'s degree of circularity, pi d_a / P_b: the perimeter of the circle of
+    the bubble's area over the bubble's perimeter (1 for a circle), on bubble_outline.
+    The lattice's steps still lengthen the outline: a lattice disc of R = 10 or 20 l0
+    reads 0.99 (tests/test_bubble_rise.py); with 1.5 l0, 0.95."""
+    outline = bubble_outline(state, spacing, gas)
     perimeter = float(np.sum(np.linalg.norm(np.diff(outline, axis=0), axis=1)))
-    return 2.0 * math.sqrt(math.pi * area(outline)) / perimeter
+    return 2.0 * math.sqrt(math.pi * _enclosed_area(outline)) / perimeter
+
+
+def _fit_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Least-squares circle through points (Kasa's algebraic fit): (centre, radius)."""
+    a = np.c_[2.0 * points, np.ones(len(points))]
+    c = np.linalg.lstsq(a, (points ** 2).sum(axis=1), rcond=None)[0]
+    return c[:2], float(math.sqrt(c[2] + c[0] ** 2 + c[1] ** 2))
+
+
+def nose_circle(outline: np.ndarray, half_angle: float = 45.0) -> tuple[np.ndarray, float]:
+    """(centre, radius) of a bubble's nose: the circle fitted to the outline's points
+    within ``half_angle`` degrees of the top as seen from the circle's centre (refitted
+    from a fit to the outline's upper half). A cap's front is near a circle over about
+    +-50 degrees (Davies & Taylor 1950); the cap theory holds at the nose. Below ~35
+    degrees the outline's ripples of about l0 steer the fit (BENCHMARKS.md)."""
+    centre, radius = _fit_circle(outline[outline[:, 1] >= outline[:, 1].mean()])
+    for _ in range(10):
+        d = outline - centre
+        near_top = np.abs(np.degrees(np.arctan2(d[:, 0], d[:, 1]))) <= half_angle
+        centre, radius = _fit_circle(outline[near_top])
+    return centre, radius
 
 
 def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None, frames=True,

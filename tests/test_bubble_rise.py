@@ -131,6 +131,20 @@ def test_circularity_of_lattice_ellipses(a, b, cells):
     assert vb.circularity(state, l0) == pytest.approx(exact, rel=0.015)
 
 
+@pytest.mark.parametrize("cells", [20, 40])
+def test_nose_circle_of_a_lattice_cap(cells):
+    """A lattice cap, the disc of R = cells l0 above a chord 0.3 R below its centre: the
+    nose circle is the disc's within 3% (its centre within 0.1 R), where the whole
+    outline's width reads 2 x 0.95 R and its height 1.3 R."""
+    l0 = 1.0 / cells
+    x = np.stack(np.meshgrid(*[np.arange(-2.0, 2.0, l0) + 0.5 * l0] * 2), axis=-1).reshape(-1, 2)
+    gas = (np.hypot(x[:, 0], x[:, 1]) < 1.0) & (x[:, 1] > -0.3)
+    state = {"position": x, "kind": np.full(len(x), Kind.FLUID), "fluid": gas.astype(int)}
+    centre, radius = vb.nose_circle(vb.bubble_outline(state, l0))
+    assert radius == pytest.approx(1.0, rel=0.03)
+    assert np.hypot(*centre) < 0.1
+
+
 def test_bubble_rise_validation_writes_its_outputs(tmp_path):
     """The rise case end to end on a very coarse lattice (the sphere-cap bubble, d = 11.7 mm
     = 20 l0), 0.006 s: a velocity plot, the final state, frames and honest flags."""
@@ -143,6 +157,10 @@ def test_bubble_rise_validation_writes_its_outputs(tmp_path):
     assert r["surface_lost_at"] is None and abs(r["surface_rise"]) < 2e-3   # the top is free
     # a cap: the round 2D bubble's theory would have mu U / sigma = 1.7 (it would deform)
     assert r["round_2d_oseen_velocity"] is None and r["round_2d_walls_velocity"] is None
+    # the cap theory instead, on its nose, which flattens as the bubble starts: at 6 ms
+    # 1.08 x the starting circle's d / 2 (that circle's lattice reads 1.02)
+    assert 0.97 < r["nose_radius"] / (0.5 * r["diameter"]) < 1.25
+    assert r["cap_2d_viscous_velocity"] < r["cap_2d_inviscid_velocity"]
     for name in ("sphere-cap_velocity.png", "sphere-cap_velocity.json", "sphere-cap_final.npz",
                  "sphere-cap/frame_00000.png", "sphere-cap/video.mp4"):
         assert (tmp_path / name).stat().st_size > 0

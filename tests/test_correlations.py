@@ -56,3 +56,35 @@ def test_round_2d_reference_only_where_its_premises_hold():
             rho_l * case["liquid_viscosity"], sigma, 0.5 * scene.WIDTH)
     assert got["ellipsoidal"] is None and got["sphere-cap"] is None
     assert got["sphere"]["oseen"] < got["sphere"]["walls"]   # inertia's cut-off is nearer
+
+
+# the paper's sphere-cap liquid (scenes/bubble_rise.py) and a nose of R = 7.6 mm
+CAP_RHO_L, CAP_MU_L, NOSE = 101.25, 101.25 * 3.0e-4, 7.6e-3
+
+
+@pytest.mark.parametrize("mu_l", [0.0, CAP_MU_L])
+def test_cap_2d_velocity_balances_the_normal_stress_at_the_nose(mu_l):
+    """On the nose r = R, potential flow past a cylinder: the liquid's normal stress
+    (Bernoulli's pressure, the viscous 2 mu du_r/dr = -4 mu U cos(theta) / R) less the
+    gas's hydrostatic pressure is the same at theta = 0 and at theta = 0.01: its
+    theta^2 term vanishes at the returned U."""
+    u = c.cap_2d_bubble_velocity(NOSE, CAP_RHO_L, RHO_G, mu_l)["viscous" if mu_l else "inviscid"]
+
+    def jump(theta):
+        liquid = (-0.5 * CAP_RHO_L * (2.0 * u * math.sin(theta)) ** 2
+                  - CAP_RHO_L * c.G * NOSE * math.cos(theta)
+                  + 4.0 * mu_l * u * math.cos(theta) / NOSE)
+        return liquid + RHO_G * c.G * NOSE * math.cos(theta)
+
+    scale = CAP_RHO_L * u * u   # the jump's theta^2 terms are of this order
+    assert abs(jump(0.01) - jump(0.0)) / 1e-4 < 1e-3 * scale
+
+
+def test_cap_2d_velocity_limits():
+    both = c.cap_2d_bubble_velocity(NOSE, CAP_RHO_L, RHO_G, CAP_MU_L)
+    assert both["viscous"] < both["inviscid"]        # viscosity slows it
+    assert both["inviscid"] == pytest.approx(0.5 * math.sqrt(c.G * (1 - RHO_G / CAP_RHO_L) * NOSE))
+    assert c.cap_2d_bubble_velocity(NOSE, CAP_RHO_L, RHO_G, 0.0)["viscous"] == \
+        pytest.approx(both["inviscid"])
+    with pytest.raises(ValueError, match="nose_radius must be > 0 m"):
+        c.cap_2d_bubble_velocity(0.0, CAP_RHO_L, RHO_G, CAP_MU_L)
