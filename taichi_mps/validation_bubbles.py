@@ -270,7 +270,7 @@ def _run_sampled(sim, until: float, every: float, sample, writer=None,
 
 #: Grace's spherical-cap region starts near this Eotvos number (REFERENCES.md)
 CAP_EOTVOS = 40.0
-SERIES = ("t", "velocity", "volume", "bubble_volume", "shed", "aspect")   # bubble_rise's
+SERIES = ("t", "velocity", "volume", "bubble_volume", "shed", "aspect", "nose")   # bubble_rise's
 
 
 def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=0.001,
@@ -287,7 +287,11 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
     out, writer = _frame_writer(sim, out, case, frames)
     volume0 = gas_volume(sim.state(), sim.spacing)
     surface0 = surface_height(sim.state(), sim.spacing)
-    t, y, volume, main_volume, shed, aspect = [], [], [], [], [], []
+    t, y, volume, main_volume, shed, aspect, nose = [], [], [], [], [], [], []
+    mu_l = liquid.dynamic_viscosity
+    # a cap (Grace's region, Eo > CAP_EOTVOS): the 2D cap theory on its nose at each sample
+    eo = correlations.eotvos(d, liquid.density, gas.density, liquid.surface_tension)
+    is_cap = eo > CAP_EOTVOS
 
     def sample(s):
         is_gas, _ = gas_state(s)
@@ -298,6 +302,8 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         main_volume.append(v_main / volume0)
         shed.append(outside)
         aspect.append(aspect_ratio(s, sim.spacing))
+        if is_cap:
+            nose.append(nose_circle(bubble_outline(s, sim.spacing))[1])
         # near the free surface: no longer rising freely
         return "surface" if s["position"][is_gas, 1].max() > module.DEPTH - 0.5 * d else ""
 
@@ -309,18 +315,21 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
     v = np.gradient(y, t) if len(t) >= 2 else np.full(len(t), np.nan)
     v_terminal, drift = terminal_rise(t, v)
     state = sim.state()
-    mu_l = liquid.dynamic_viscosity
     predicted = correlations.terminal_velocity(d, liquid.density, gas.density, mu_l,
                                                liquid.surface_tension)
     # the 2D theory of a round bubble at low Re, the bubble on the axis (None: its
     # premises fail)
     round_2d = correlations.round_2d_bubble_reference(
         d, liquid.density, gas.density, mu_l, liquid.surface_tension, 0.5 * module.WIDTH)
-    eo = correlations.eotvos(d, liquid.density, gas.density, liquid.surface_tension)
-    # a cap (Grace's region, Eo > CAP_EOTVOS): the 2D cap theory on its final nose
-    nose = nose_circle(bubble_outline(state, sim.spacing))[1] if eo > CAP_EOTVOS else None
-    cap_2d = (correlations.cap_2d_bubble_velocity(nose, liquid.density, gas.density, mu_l)
-              if nose else None)
+    cap_2d = {}   # {"inviscid": [U per sample], "viscous": [...]}
+    for r in nose:
+        for key, u in correlations.cap_2d_bubble_velocity(r, liquid.density, gas.density,
+                                                          mu_l).items():
+            cap_2d.setdefault(key, []).append(u)
+    window = terminal_window(t)
+
+    def over_window(series):   # the series' mean over the terminal window (None: no series)
+        return float(np.mean(np.array(series)[window])) if series else None
     result = {
         "case": case, "spacing": spacing, "dt": dt, "diameter": d,
         "eotvos": eo,
@@ -330,9 +339,9 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         "tomiyama_velocity": predicted, "error": v_terminal / predicted - 1.0,
         "round_2d_oseen_velocity": round_2d["oseen"] if round_2d else None,
         "round_2d_walls_velocity": round_2d["walls"] if round_2d else None,
-        "nose_radius": nose,
-        "cap_2d_inviscid_velocity": cap_2d["inviscid"] if cap_2d else None,
-        "cap_2d_viscous_velocity": cap_2d["viscous"] if cap_2d else None,
+        "nose_radius": over_window(nose), "final_nose_radius": nose[-1] if nose else None,
+        "cap_2d_inviscid_velocity": over_window(cap_2d.get("inviscid")),
+        "cap_2d_viscous_velocity": over_window(cap_2d.get("viscous")),
         "reynolds": liquid.density * v_terminal * d / mu_l,
         "aspect_ratio": aspect_ratio(state, sim.spacing), "pieces": gas_pieces(state, sim.spacing),
         "volume_min": float(np.min(volume)), "volume_max": float(np.max(volume)),
@@ -345,7 +354,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         "surface_lost_at": sim.surface_lost_at,
         **cost.result(),
         "t": t.tolist(), "velocity": v.tolist(), "volume": volume,
-        "bubble_volume": main_volume, "shed": shed, "aspect": aspect,
+        "bubble_volume": main_volume, "shed": shed, "aspect": aspect, "nose": nose,
     }
     if out is not None:
         np.savez_compressed(out / f"{case}_final.npz", **state)
@@ -359,10 +368,10 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
             ax.axhline(round_2d["walls"], color="C3", ls=":",
                        label="round 2D bubble, Stokes drag between the walls")
         if cap_2d:
-            ax.axhline(cap_2d["inviscid"], color="C2", ls=":",
-                       label=f"2D cap, final nose R = {nose * 1e3:.1f} mm: inviscid")
-            ax.axhline(cap_2d["viscous"], color="C3", ls=":",
-                       label="2D cap: viscous potential flow")
+            ax.plot(t, cap_2d["inviscid"], color="C2", ls=":",
+                    label="2D cap on the nose's radius then: inviscid")
+            ax.plot(t, cap_2d["viscous"], color="C3", ls=":",
+                    label="2D cap: viscous potential flow")
         ax.set(xlabel="t [s]", ylabel="rise velocity [m/s]",
                title=f"{case}: d = {d * 1e3:.1f} mm, Eo = {result['eotvos']:.2g}, "
                      f"M = {result['morton']:.2g}")

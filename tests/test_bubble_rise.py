@@ -159,7 +159,8 @@ def test_bubble_rise_validation_writes_its_outputs(tmp_path):
     assert r["round_2d_oseen_velocity"] is None and r["round_2d_walls_velocity"] is None
     # the cap theory instead, on its nose, which flattens as the bubble starts: at 6 ms
     # 1.08 x the starting circle's d / 2 (that circle's lattice reads 1.02)
-    assert 0.97 < r["nose_radius"] / (0.5 * r["diameter"]) < 1.25
+    assert 0.97 < r["final_nose_radius"] / (0.5 * r["diameter"]) < 1.25
+    assert len(r["nose"]) == len(r["t"]) and r["nose_radius"] > 0.0
     assert r["cap_2d_viscous_velocity"] < r["cap_2d_inviscid_velocity"]
     for name in ("sphere-cap_velocity.png", "sphere-cap_velocity.json", "sphere-cap_final.npz",
                  "sphere-cap/frame_00000.png", "sphere-cap/video.mp4"):
