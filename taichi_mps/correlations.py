@@ -37,6 +37,22 @@ Collins 1965, J. Fluid Mech. 22:763, treats the plane bubble: cited from memory,
 number not checked here). On a sphere the same steps give Joseph's 3D formula (C_D = 6
 + 32 / Re), which he found to agree with Bhaga & Weber's (1981) caps. The nose is taken
 round (Joseph's s = 0); walls are not in it.
+
+For an ellipsoidal bubble at low Morton number (inviscid, its shape set by surface
+tension), Tomiyama, Celata, Hosokawa & Yoshida (2002, Int. J. Multiphase Flow 28:1497)
+give V from the aspect ratio E (:func:`tomiyama_2002_velocity`). The same nose balance
+reproduces their formula exactly: on an oblate spheroid the surface speed near the nose
+is U E zeta / (1 - N) (N its depolarization factor along the axis), the height falls as
+b zeta^2 / 2 and the curvature's sum grows by (2 b / a^2)(1 - E^2) zeta^2; the zeta^2
+terms give F(E) = (1 - N) sqrt(1 - E^2) / E, Tomiyama's F (tests/test_correlations.py
+checks it). On an elliptic cylinder (semi-axes a across, b = E a along the rise) the
+surface speed is U (1 + E) zeta, one curvature grows by (b / a^2)(3/2)(1 - E^2) zeta^2:
+
+    U = sqrt( (rho_l - rho_g) g d sqrt(E) / (2 rho_l) + 6 sigma E^1.5 (1 - E^2) / (rho_l d) )
+        / (1 + E),      d the diameter of the circle of the bubble's area
+
+(:func:`ellipse_2d_velocity`; E = 1 gives the cap's sqrt(g' R) / 2). Like Tomiyama's,
+it takes E from the bubble, here the simulated one.
 """
 
 from __future__ import annotations
@@ -117,6 +133,27 @@ def cap_2d_bubble_velocity(nose_radius, rho_l, rho_g, mu_l, g=G):
     half = 0.5 * mu_l / (rho_l * nose_radius)   # half the quadratic's linear coefficient
     return {"inviscid": 0.5 * math.sqrt(reduced_g * nose_radius),
             "viscous": math.sqrt(half * half + 0.25 * reduced_g * nose_radius) - half}
+
+
+def tomiyama_2002_velocity(d, aspect, rho_l, rho_g, sigma, g=G):
+    """Tomiyama et al. (2002): the 3D ellipsoidal bubble's V from its aspect ratio E < 1."""
+    if not 0.0 < aspect < 1.0:
+        raise ValueError(f"aspect must be in (0, 1), got {aspect!r}")
+    e = math.sqrt(1.0 - aspect * aspect)
+    f = (math.asin(e) - aspect * e) / (e * e)
+    return f * math.sqrt(8.0 * sigma * aspect ** (4.0 / 3.0) / (rho_l * d)
+                         + (rho_l - rho_g) * g * d * aspect ** (2.0 / 3.0)
+                         / (2.0 * rho_l * e * e))
+
+
+def ellipse_2d_velocity(d, aspect, rho_l, rho_g, sigma, g=G):
+    """The 2D counterpart of Tomiyama et al. (2002), an elliptic cylinder of aspect ratio
+    E <= 1 whose area is that of the circle of diameter d (module docstring)."""
+    if not 0.0 < aspect <= 1.0:
+        raise ValueError(f"aspect must be in (0, 1], got {aspect!r}")
+    return math.sqrt((rho_l - rho_g) * g * d * math.sqrt(aspect) / (2.0 * rho_l)
+                     + 6.0 * sigma * aspect ** 1.5 * (1.0 - aspect * aspect) / (rho_l * d)
+                     ) / (1.0 + aspect)
 
 
 def terminal_velocity(d, rho_l, rho_g, mu_l, sigma, g=G):

@@ -270,6 +270,37 @@ def _run_sampled(sim, until: float, every: float, sample, writer=None,
 
 #: Grace's spherical-cap region starts near this Eotvos number (REFERENCES.md)
 CAP_EOTVOS = 40.0
+#: the inviscid ellipsoidal theories (Tomiyama et al. 2002 and its 2D counterpart) are
+#: taken where the liquid's Morton number is below this (the paper's ellipsoidal case:
+#: 3e-9; its sphere and cap, viscous: 3e-4 and 3)
+INVISCID_MORTON = 1e-6
+#: the references that take the simulated shape, each a velocity per sample
+#: (correlations.py), and their plot labels
+SHAPE_THEORIES = {
+    "cap_2d_inviscid": "2D cap on its nose's radius then, inviscid",
+    "cap_2d_viscous": "2D cap on its nose's radius then, viscous potential flow",
+    "ellipse_2d": "2D ellipse on its aspect ratio then (Tomiyama 2002's argument)",
+    "tomiyama_2002": "Tomiyama et al. 2002 (3D) on its aspect ratio then",
+}
+
+
+def _shape_theories(d, liquid, gas, nose: list, aspect: list) -> dict:
+    """{name in SHAPE_THEORIES: [velocity per sample]} for the theories whose premises the
+    case meets: a cap's on its nose radii (nose, sampled only for caps); at low Morton
+    number the ellipsoidal ones on its aspect ratios (nan where E >= 1)."""
+    theory = {}
+    for r in nose:
+        u = correlations.cap_2d_bubble_velocity(r, liquid.density, gas.density,
+                                                liquid.dynamic_viscosity)
+        theory.setdefault("cap_2d_inviscid", []).append(u["inviscid"])
+        theory.setdefault("cap_2d_viscous", []).append(u["viscous"])
+    if correlations.morton(liquid.density, gas.density, liquid.dynamic_viscosity,
+                           liquid.surface_tension) < INVISCID_MORTON:
+        for name, f in (("ellipse_2d", correlations.ellipse_2d_velocity),
+                        ("tomiyama_2002", correlations.tomiyama_2002_velocity)):
+            theory[name] = [f(d, e, liquid.density, gas.density, liquid.surface_tension)
+                            if e < 1.0 else math.nan for e in aspect]
+    return theory
 SERIES = ("t", "velocity", "volume", "bubble_volume", "shed", "aspect", "nose")   # bubble_rise's
 
 
@@ -321,15 +352,11 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
     # premises fail)
     round_2d = correlations.round_2d_bubble_reference(
         d, liquid.density, gas.density, mu_l, liquid.surface_tension, 0.5 * module.WIDTH)
-    cap_2d = {}   # {"inviscid": [U per sample], "viscous": [...]}
-    for r in nose:
-        for key, u in correlations.cap_2d_bubble_velocity(r, liquid.density, gas.density,
-                                                          mu_l).items():
-            cap_2d.setdefault(key, []).append(u)
+    shape_theory = _shape_theories(d, liquid, gas, nose, aspect)
     window = terminal_window(t)
 
     def over_window(series):   # the series' mean over the terminal window (None: no series)
-        return float(np.mean(np.array(series)[window])) if series else None
+        return float(np.nanmean(np.array(series)[window])) if series else None
     result = {
         "case": case, "spacing": spacing, "dt": dt, "diameter": d,
         "eotvos": eo,
@@ -340,8 +367,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         "round_2d_oseen_velocity": round_2d["oseen"] if round_2d else None,
         "round_2d_walls_velocity": round_2d["walls"] if round_2d else None,
         "nose_radius": over_window(nose), "final_nose_radius": nose[-1] if nose else None,
-        "cap_2d_inviscid_velocity": over_window(cap_2d.get("inviscid")),
-        "cap_2d_viscous_velocity": over_window(cap_2d.get("viscous")),
+        **{f"{name}_velocity": over_window(shape_theory.get(name)) for name in SHAPE_THEORIES},
         "reynolds": liquid.density * v_terminal * d / mu_l,
         "aspect_ratio": aspect_ratio(state, sim.spacing), "pieces": gas_pieces(state, sim.spacing),
         "volume_min": float(np.min(volume)), "volume_max": float(np.max(volume)),
@@ -367,11 +393,8 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
                        label="round 2D bubble, Oseen drag (unbounded)")
             ax.axhline(round_2d["walls"], color="C3", ls=":",
                        label="round 2D bubble, Stokes drag between the walls")
-        if cap_2d:
-            ax.plot(t, cap_2d["inviscid"], color="C2", ls=":",
-                    label="2D cap on the nose's radius then: inviscid")
-            ax.plot(t, cap_2d["viscous"], color="C3", ls=":",
-                    label="2D cap: viscous potential flow")
+        for k, (name, series) in enumerate(shape_theory.items()):
+            ax.plot(t, series, color=f"C{k + 4}", ls=":", label=SHAPE_THEORIES[name])
         ax.set(xlabel="t [s]", ylabel="rise velocity [m/s]",
                title=f"{case}: d = {d * 1e3:.1f} mm, Eo = {result['eotvos']:.2g}, "
                      f"M = {result['morton']:.2g}")

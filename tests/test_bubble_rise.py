@@ -145,6 +145,19 @@ def test_nose_circle_of_a_lattice_cap(cells):
     assert np.hypot(*centre) < 0.1
 
 
+def test_shape_theories_follow_their_premises():
+    """The paper's ellipsoidal liquid (M = 3e-9) gets the inviscid ellipsoidal theories on
+    each sample's E (none where E >= 1), no cap theory without nose radii; its sphere
+    liquid (M = 3e-4) gets none of them."""
+    gas = mps.Fluid("gas", density=1.25, kinematic_viscosity=1.44e-5)
+    thin = mps.Fluid("liquid", density=71.25, kinematic_viscosity=5.75e-6, surface_tension=10.66e-3)
+    got = vb._shape_theories(6.8e-3, thin, gas, [], [0.62, 1.02])
+    assert sorted(got) == ["ellipse_2d", "tomiyama_2002"]
+    assert 0.0 < got["ellipse_2d"][0] < got["tomiyama_2002"][0] and math.isnan(got["ellipse_2d"][1])
+    thick = mps.Fluid("liquid", density=71.25, kinematic_viscosity=1e-4, surface_tension=10e-3)
+    assert vb._shape_theories(3.4e-3, thick, gas, [], [0.9]) == {}
+
+
 def test_bubble_rise_validation_writes_its_outputs(tmp_path):
     """The rise case end to end on a very coarse lattice (the sphere-cap bubble, d = 11.7 mm
     = 20 l0), 0.006 s: a velocity plot, the final state, frames and honest flags."""
@@ -161,6 +174,8 @@ def test_bubble_rise_validation_writes_its_outputs(tmp_path):
     # 1.08 x the starting circle's d / 2 (that circle's lattice reads 1.02)
     assert 0.97 < r["final_nose_radius"] / (0.5 * r["diameter"]) < 1.25
     assert len(r["nose"]) == len(r["t"]) and r["nose_radius"] > 0.0
+    # a viscous liquid (M = 3): not the inviscid ellipsoidal theories
+    assert r["ellipse_2d_velocity"] is None and r["tomiyama_2002_velocity"] is None
     assert r["cap_2d_viscous_velocity"] < r["cap_2d_inviscid_velocity"]
     for name in ("sphere-cap_velocity.png", "sphere-cap_velocity.json", "sphere-cap_final.npz",
                  "sphere-cap/frame_00000.png", "sphere-cap/video.mp4"):

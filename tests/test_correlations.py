@@ -88,3 +88,50 @@ def test_cap_2d_velocity_limits():
         pytest.approx(both["inviscid"])
     with pytest.raises(ValueError, match="nose_radius must be > 0 m"):
         c.cap_2d_bubble_velocity(0.0, CAP_RHO_L, RHO_G, CAP_MU_L)
+
+
+# the paper's ellipsoidal case (scenes/bubble_rise.py): Eo = 3, d = 6.8 mm
+ELL_RHO_L, ELL_SIGMA = 71.25, 10.66e-3
+ELL_D = math.sqrt(3.0 * ELL_SIGMA / (c.G * (ELL_RHO_L - RHO_G)))
+
+
+@pytest.mark.parametrize("aspect", [0.4, 0.62, 0.9])
+def test_tomiyama_2002_is_the_nose_balance_on_a_spheroid(aspect):
+    """The nose balance of correlations.py's docstring on an oblate spheroid, its
+    depolarization factor N integrated numerically (not Tomiyama's closed form):
+    rho U^2 E^2 / (1 - N)^2 = (rho_l - rho_g) g b + 4 sigma b (1 - E^2) / a^2 gives
+    Tomiyama et al.'s (2002) V."""
+    from scipy.integrate import quad
+
+    a = 0.5 * ELL_D / aspect ** (1.0 / 3.0)   # the sphere's volume: a^2 b = (d / 2)^3
+    b = aspect * a
+    # N = (a^2 b / 2) int_0^inf dq / ((q + b^2)^1.5 (q + a^2)), in units of a^2
+    n = 0.5 * aspect * quad(lambda q: 1.0 / ((q + aspect**2) ** 1.5 * (q + 1.0)), 0, math.inf,
+                            epsabs=0, epsrel=1e-12)[0]
+    u = math.sqrt(((ELL_RHO_L - RHO_G) * c.G * b + 4.0 * ELL_SIGMA * b * (1 - aspect**2) / a**2)
+                  * (1.0 - n) ** 2 / (ELL_RHO_L * aspect**2))
+    assert c.tomiyama_2002_velocity(ELL_D, aspect, ELL_RHO_L, RHO_G, ELL_SIGMA) == \
+        pytest.approx(u, rel=1e-7)
+
+
+@pytest.mark.parametrize("aspect", [0.4, 0.62, 0.9, 1.0])
+def test_ellipse_2d_velocity_balances_the_normal_stress_at_the_nose(aspect):
+    """On an elliptic cylinder x = a cos(eta), y = b sin(eta) of the circle's area, in
+    potential flow along b (surface speed U (a + b) |cos eta| / sqrt(a^2 sin^2 + b^2
+    cos^2)), Bernoulli's pressure, the liquid's and the gas's hydrostatics and sigma
+    times the exact curvature balance to zeta^2 near the nose eta = pi / 2 - zeta."""
+    a = 0.5 * ELL_D / math.sqrt(aspect)
+    b = aspect * a
+    u = c.ellipse_2d_velocity(ELL_D, aspect, ELL_RHO_L, RHO_G, ELL_SIGMA)
+
+    def jump(zeta):   # the liquid's pressure plus sigma kappa, less the gas's: constant
+        eta = 0.5 * math.pi - zeta
+        root = math.sqrt(a * a * math.sin(eta) ** 2 + b * b * math.cos(eta) ** 2)
+        speed = u * (a + b) * abs(math.cos(eta)) / root
+        return (0.5 * ELL_RHO_L * speed**2 + (ELL_RHO_L - RHO_G) * c.G * b * math.sin(eta)
+                - ELL_SIGMA * a * b / root**3)
+
+    assert abs(jump(0.01) - jump(0.0)) / 1e-4 < 1e-3 * ELL_RHO_L * u * u
+    if aspect == 1.0:   # a circle: the cap's
+        assert u == pytest.approx(c.cap_2d_bubble_velocity(0.5 * ELL_D, ELL_RHO_L, RHO_G,
+                                                           0.0)["inviscid"])
