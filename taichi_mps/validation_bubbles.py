@@ -284,21 +284,21 @@ SHAPE_THEORIES = {
 }
 
 
-def _shape_theories(d, liquid, gas, nose: list, aspect: list) -> dict:
+def _shape_theories(d, liquid, gas, nose: list, aspect: list, g=correlations.G) -> dict:
     """{name in SHAPE_THEORIES: [velocity per sample]} for the theories whose premises the
     case meets: a cap's on its nose radii (nose, sampled only for caps); at low Morton
     number the ellipsoidal ones on its aspect ratios (nan where E >= 1)."""
     theory = {}
     for r in nose:
         u = correlations.cap_2d_bubble_velocity(r, liquid.density, gas.density,
-                                                liquid.dynamic_viscosity)
+                                                liquid.dynamic_viscosity, g)
         theory.setdefault("cap_2d_inviscid", []).append(u["inviscid"])
         theory.setdefault("cap_2d_viscous", []).append(u["viscous"])
     if correlations.morton(liquid.density, gas.density, liquid.dynamic_viscosity,
-                           liquid.surface_tension) < INVISCID_MORTON:
+                           liquid.surface_tension, g) < INVISCID_MORTON:
         for name, f in (("ellipse_2d", correlations.ellipse_2d_velocity),
                         ("tomiyama_2002", correlations.tomiyama_2002_velocity)):
-            theory[name] = [f(d, e, liquid.density, gas.density, liquid.surface_tension)
+            theory[name] = [f(d, e, liquid.density, gas.density, liquid.surface_tension, g)
                             if e < 1.0 else math.nan for e in aspect]
     return theory
 SERIES = ("t", "velocity", "volume", "bubble_volume", "shed", "aspect", "nose")   # bubble_rise's
@@ -465,7 +465,7 @@ HYSING_REFERENCE = {
         "min_circularity": 0.9013, "min_circularity_time": 1.9041},
     2: {"max_velocity": 0.2502, "max_velocity_time": 0.7317, "final_centroid": 1.1380},
 }
-HYSING_SERIES = ("t", "velocity", "centroid", "circularity", "column_flux")
+HYSING_SERIES = ("t", "velocity", "centroid", "circularity", "column_flux", "nose")
 
 
 def column_flux(state: dict, height: float, spacing: float) -> float:
@@ -512,7 +512,10 @@ def circularity(state: dict, spacing: float, gas: int = 1) -> float:
     the bubble's area over the bubble's perimeter (1 for a circle), on bubble_outline.
     The lattice's steps still lengthen the outline: a lattice disc of R = 10 or 20 l0
     reads 0.99 (tests/test_bubble_rise.py); with 1.5 l0, 0.95."""
-    outline = bubble_outline(state, spacing, gas)
+    return outline_circularity(bubble_outline(state, spacing, gas))
+
+
+def outline_circularity(outline: np.ndarray) -> float:
     perimeter = float(np.sum(np.linalg.norm(np.diff(outline, axis=0), axis=1)))
     return 2.0 * math.sqrt(math.pi * _enclosed_area(outline)) / perimeter
 
@@ -542,9 +545,15 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
            **settings) -> dict:
     """Run scenes/hysing_bubble.py: the bubble's rise velocity (its particles' mean
     vertical velocity), centroid and circularity against time, against the benchmark's
-    values (HYSING_REFERENCE; the final centroid is compared when the run reaches t = 3)."""
+    values (HYSING_REFERENCE; the final centroid is compared when the run reaches t = 3).
+    Case 2 (Eo = 125) is a cap: the 2D cap theory on its nose at each sample too."""
     module, sim = _simulation("hysing_bubble.py", {"case": case, "spacing": spacing, "dt": dt,
                                                    **settings})
+    liquid, gas = sim.scene.fluids
+    g, d = -float(sim.scene.gravity[-1]), 2.0 * sim.scene.bubbles[0].radius
+    is_cap = correlations.eotvos(d, liquid.density, gas.density, liquid.surface_tension,
+                                 g) > CAP_EOTVOS
+    nose = []
     out, writer = _frame_writer(sim, out, f"case{case}", frames)
     volume0 = gas_volume(sim.state(), sim.spacing)
     surface0 = surface_height(sim.state(), sim.spacing)
@@ -556,7 +565,10 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
         velocity.append(float(s["velocity"][is_gas, 1].mean()))
         centroid.append(float(s["position"][is_gas, 1].mean()))
         flux.append(column_flux(s, centroid[-1], sim.spacing))
-        circle.append(circularity(s, sim.spacing))
+        outline = bubble_outline(s, sim.spacing)
+        circle.append(outline_circularity(outline))
+        if is_cap:
+            nose.append(nose_circle(outline)[1])
         volume.append(gas_volume(s, sim.spacing) / volume0)
         pieces.append(gas_pieces(s, sim.spacing))
 
@@ -566,12 +578,16 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
     # column has no net flux, so there the two are one
     relative = np.array(velocity) - np.array(flux)
     fastest_relative = int(np.argmax(relative))
+    shape_theory = _shape_theories(d, liquid, gas, nose, [], g)
     result = {
         "case": case, "spacing": spacing, "dt": dt, "settings": settings,
         "max_velocity": velocity[fastest], "max_velocity_time": t[fastest],
         "column_flux_at_max": flux[fastest],
         "max_relative_velocity": float(relative[fastest_relative]),
         "max_relative_velocity_time": t[fastest_relative],
+        # the cap theory on the nose then, against max_relative_velocity
+        **{f"{name}_at_max_relative": series[fastest_relative]
+           for name, series in shape_theory.items()},
         "max_column_flux": float(np.max(np.abs(flux))),
         "final_centroid": centroid[-1], "min_circularity": circle[roundest],
         "min_circularity_time": t[roundest], "volume_min": float(np.min(volume)),
@@ -585,7 +601,7 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
     result["errors"] = {k: result[k] / v - 1.0 for k, v in reference.items()
                         if k != "final_centroid" or abs(t[-1] - 3.0) < 0.5 * every}
     result.update(t=t, velocity=velocity, centroid=centroid, circularity=circle,
-                  column_flux=flux)
+                  column_flux=flux, nose=nose)
     if out is not None:
         plt = _plt()
         fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
@@ -595,6 +611,8 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
             ax.set(xlabel="t", ylabel=label)
         axes[0].plot(t, relative, "--", lw=1, label="MPS, relative to the column (v - flux)")
         axes[0].plot(t, flux, ":", lw=1, label="column's net flux at the centroid")
+        for k, (name, series) in enumerate(shape_theory.items()):
+            axes[0].plot(t, series, color=f"C{k + 4}", ls=":", label=SHAPE_THEORIES[name])
         axes[0].plot(reference["max_velocity_time"], reference["max_velocity"], "k*", ms=10,
                      label="Hysing et al. 2009: maximum")
         axes[1].plot(3.0, reference["final_centroid"], "k*", ms=10, label="Hysing et al.: t = 3")

@@ -208,8 +208,19 @@ def hysing_coarse(tmp_path_factory):
     return vb.hysing(case=1, spacing=0.025, dt=2e-3, until=1.2, out=out), out
 
 
+def test_hysing_case_2_is_a_cap_with_its_nose_measured():
+    """Case 2 (Eo = 125) gets the 2D cap theory on its nose at each sample (case 1, Eo =
+    10, does not: below); at t = 0.1 the nose is still the starting circle's (R = 0.25;
+    the R = 20 l0 run read 0.254)."""
+    r = vb.hysing(case=2, spacing=0.025, dt=1e-3, until=0.1, every=0.05)
+    assert len(r["nose"]) == len(r["t"]) == 2
+    assert r["nose"][-1] == pytest.approx(0.25, rel=0.05)
+    assert 0.0 < r["cap_2d_viscous_at_max_relative"] < r["cap_2d_inviscid_at_max_relative"]
+
+
 def test_hysing_bubble_rises_in_one_piece_and_writes_its_outputs(hysing_coarse):
     r, out = hysing_coarse
+    assert r["nose"] == [] and not any(k.endswith("_at_max_relative") for k in r)
     assert r["stopped_by"] == "time" and r["pieces_max"] == 1
     assert r["final_centroid"] - 0.5 > 0.15          # risen by more than 0.6 R
     assert 0.9 < r["volume_min"] <= r["volume_max"] < 1.1   # the gas within 10%
