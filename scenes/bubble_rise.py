@@ -39,6 +39,12 @@ channels inside; under two merging bubbles (taichi_mps/stress_bubbles.py) the la
 opened a gap and pinched two gas particles off the merged bubble's rear. Shifted, the
 bubbles rise 1-23% slower (BENCHMARKS.md, "Shifting in the two-fluid scenes").
 ``--set shifting=0`` switches it off.
+
+The validation (``taichi-mps validate bubble_rise``) compares each case with Tomiyama et
+al.'s 3D drag, and where a 2D theory exists with it, on the run's own shape: the cap's
+nose radius (Davies & Taylor's balance on a cylinder), the ellipsoidal bubble's aspect
+ratio (Tomiyama et al. 2002's on an elliptic cylinder), the sphere's low-Re drag of a
+round cylinder (taichi_mps/correlations.py).
 """
 
 import math
