@@ -301,6 +301,14 @@ def _shape_theories(d, liquid, gas, nose: list, aspect: list, g=correlations.G) 
             theory[name] = [f(d, e, liquid.density, gas.density, liquid.surface_tension, g)
                             if e < 1.0 else math.nan for e in aspect]
     return theory
+
+
+def is_cap(d, liquid, gas, g=correlations.G) -> bool:
+    """In Grace's spherical-cap region by its Eotvos number (> CAP_EOTVOS)."""
+    return correlations.eotvos(d, liquid.density, gas.density, liquid.surface_tension,
+                               g) > CAP_EOTVOS
+
+
 SERIES = ("t", "velocity", "volume", "bubble_volume", "shed", "aspect", "nose")   # bubble_rise's
 
 
@@ -320,9 +328,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
     surface0 = surface_height(sim.state(), sim.spacing)
     t, y, volume, main_volume, shed, aspect, nose = [], [], [], [], [], [], []
     mu_l = liquid.dynamic_viscosity
-    # a cap (Grace's region, Eo > CAP_EOTVOS): the 2D cap theory on its nose at each sample
-    eo = correlations.eotvos(d, liquid.density, gas.density, liquid.surface_tension)
-    is_cap = eo > CAP_EOTVOS
+    cap = is_cap(d, liquid, gas)   # then the 2D cap theory on its nose at each sample
 
     def sample(s):
         is_gas, _ = gas_state(s)
@@ -333,7 +339,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         main_volume.append(v_main / volume0)
         shed.append(outside)
         aspect.append(aspect_ratio(s, sim.spacing))
-        if is_cap:
+        if cap:
             nose.append(nose_circle(bubble_outline(s, sim.spacing))[1])
         # near the free surface: no longer rising freely
         return "surface" if s["position"][is_gas, 1].max() > module.DEPTH - 0.5 * d else ""
@@ -359,7 +365,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         return float(np.nanmean(np.array(series)[window])) if series else None
     result = {
         "case": case, "spacing": spacing, "dt": dt, "diameter": d,
-        "eotvos": eo,
+        "eotvos": correlations.eotvos(d, liquid.density, gas.density, liquid.surface_tension),
         "morton": correlations.morton(liquid.density, gas.density, mu_l, liquid.surface_tension),
         "density_ratio": liquid.density / gas.density,
         "terminal_velocity": v_terminal, "terminal": drift < 0.03, "window_drift": drift,
@@ -551,9 +557,7 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
                                                    **settings})
     liquid, gas = sim.scene.fluids
     g, d = -float(sim.scene.gravity[-1]), 2.0 * sim.scene.bubbles[0].radius
-    is_cap = correlations.eotvos(d, liquid.density, gas.density, liquid.surface_tension,
-                                 g) > CAP_EOTVOS
-    nose = []
+    cap, nose = is_cap(d, liquid, gas, g), []
     out, writer = _frame_writer(sim, out, f"case{case}", frames)
     volume0 = gas_volume(sim.state(), sim.spacing)
     surface0 = surface_height(sim.state(), sim.spacing)
@@ -567,7 +571,7 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
         flux.append(column_flux(s, centroid[-1], sim.spacing))
         outline = bubble_outline(s, sim.spacing)
         circle.append(outline_circularity(outline))
-        if is_cap:
+        if cap:
             nose.append(nose_circle(outline)[1])
         volume.append(gas_volume(s, sim.spacing) / volume0)
         pieces.append(gas_pieces(s, sim.spacing))
