@@ -208,11 +208,13 @@ def hysing_coarse(tmp_path_factory):
     return vb.hysing(case=1, spacing=0.025, dt=2e-3, until=1.2, out=out), out
 
 
-def test_hysing_case_2_is_a_cap_with_its_nose_measured():
+def test_hysing_case_2_is_a_cap_with_its_nose_measured(tmp_path):
     """Case 2 (Eo = 125) gets the 2D cap theory on its nose at each sample (case 1, Eo =
-    10, does not: below); at t = 0.1 the nose is still the starting circle's (R = 0.25;
-    the R = 20 l0 run read 0.254)."""
-    r = vb.hysing(case=2, spacing=0.025, dt=1e-3, until=0.1, every=0.05)
+    10, does not: below), plotted; at t = 0.1 the nose is still the starting circle's
+    (R = 0.25; the R = 20 l0 run read 0.254)."""
+    r = vb.hysing(case=2, spacing=0.025, dt=1e-3, until=0.1, every=0.05, out=tmp_path,
+                  frames=False)
+    assert (tmp_path / "case2.png").stat().st_size > 0
     assert len(r["nose"]) == len(r["t"]) == 2
     assert r["nose"][-1] == pytest.approx(0.25, rel=0.05)
     assert 0.0 < r["cap_2d_viscous_at_max_relative"] < r["cap_2d_inviscid_at_max_relative"]
