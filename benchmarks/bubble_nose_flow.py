@@ -27,7 +27,7 @@ def nose_flow(state: dict, spacing: float) -> dict:
     bubble_velocity = state["velocity"][gas].mean(axis=0)
     aspect = vb.aspect_ratio(state, spacing)
     outline = vb.bubble_outline(state, spacing)
-    d = 2.0 * np.sqrt(vb._enclosed_area(outline) / np.pi)
+    d = 2.0 * np.sqrt(vb.enclosed_area(outline) / np.pi)
     a = d / (2.0 * np.sqrt(aspect))
     top = outline[np.argmax(outline[:, 1])]
     liquid = (state["kind"] == Kind.FLUID) & (state["fluid"] == 0)

@@ -506,10 +506,11 @@ def bubble_outline(state: dict, spacing: float, gas: int = 1) -> np.ndarray:
     of_gas = np.bincount(pairs.row, w * is_gas[pairs.col], minlength=len(grid))
     fraction = np.divide(of_gas, total, out=np.zeros_like(total), where=total > 0)
     lines = contour_generator(x=gx, y=gy, z=fraction.reshape(len(gy), len(gx))).lines(0.5)
-    return max(lines, key=_enclosed_area)
+    return max(lines, key=enclosed_area)
 
 
-def _enclosed_area(line: np.ndarray) -> float:
+def enclosed_area(line: np.ndarray) -> float:
+    """Area a closed polyline encloses (the shoelace formula)."""
     return 0.5 * abs(np.dot(line[:-1, 0], line[1:, 1]) - np.dot(line[1:, 0], line[:-1, 1]))
 
 
@@ -523,7 +524,7 @@ def circularity(state: dict, spacing: float, gas: int = 1) -> float:
 
 def outline_circularity(outline: np.ndarray) -> float:
     perimeter = float(np.sum(np.linalg.norm(np.diff(outline, axis=0), axis=1)))
-    return 2.0 * math.sqrt(math.pi * _enclosed_area(outline)) / perimeter
+    return 2.0 * math.sqrt(math.pi * enclosed_area(outline)) / perimeter
 
 
 def _fit_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
