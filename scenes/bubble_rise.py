@@ -66,7 +66,7 @@ WIDTH, DEPTH = 0.036, 0.048
 
 PARAMETERS = {"case": "ellipsoidal", "spacing": 2.0e-4, "dt": 1.0e-5,
               "gas_density": GAS_DENSITY, "diameter": None, "center_height": None,
-              "wall_layers": 4, "headroom": DEPTH / 8}
+              "wall_layers": 4, "headroom": DEPTH / 8, "width": WIDTH, "depth": DEPTH}
 RUN = {"until": 0.2, "every": 0.005, "color": "kind"}
 
 
@@ -77,22 +77,29 @@ def bubble_diameter(case: str, gas_density: float = GAS_DENSITY) -> float:
 
 
 def build(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, gas_density=GAS_DENSITY,
-          diameter=None, center_height=None, wall_layers=4, headroom=DEPTH / 8):
+          diameter=None, center_height=None, wall_layers=4, headroom=DEPTH / 8, width=WIDTH,
+          depth=DEPTH):
     if case not in CASES:
         raise ValueError(f"case must be one of {sorted(CASES)}, got {case!r}")
+    d = diameter or bubble_diameter(case, gas_density)
+    if not width >= 2.0 * d:
+        raise ValueError(f"width must be at least twice the bubble's diameter ({2 * d:g} m), "
+                         f"got {width!r}")
+    y0 = center_height or max(0.010, 0.5 * d + 0.004)
+    if not depth >= y0 + 2.0 * d:   # room to rise: the run stops d/2 below the surface
+        raise ValueError(f"depth must be at least the bubble's centre height + 2 diameters "
+                         f"({y0 + 2 * d:g} m), got {depth!r}")
     if not headroom >= spacing:
         raise ValueError(f"headroom must be at least one spacing ({spacing:g} m), got {headroom!r}")
-    d = diameter or bubble_diameter(case, gas_density)
     c = CASES[case]
     liquid = mps.Fluid("liquid", density=c["liquid_density"],
                        kinematic_viscosity=c["liquid_viscosity"],
                        surface_tension=c["surface_tension"])
     gas = mps.Fluid("gas", density=gas_density, kinematic_viscosity=GAS_VISCOSITY)
     scene = mps.Scene(dim=2, spacing=spacing)
-    scene.tank(lo=(0.0, 0.0), hi=(WIDTH, DEPTH + headroom), wall_layers=wall_layers)
-    scene.block(liquid, lo=(0.0, 0.0), hi=(WIDTH, DEPTH))
-    y0 = center_height or max(0.010, 0.5 * d + 0.004)
-    scene.bubble(gas, center=(0.5 * WIDTH, y0), radius=0.5 * d)
+    scene.tank(lo=(0.0, 0.0), hi=(width, depth + headroom), wall_layers=wall_layers)
+    scene.block(liquid, lo=(0.0, 0.0), hi=(width, depth))
+    scene.bubble(gas, center=(0.5 * width, y0), radius=0.5 * d)
     scene.gravity = (0.0, -9.81)
     return scene, {"dt": dt, "source_term": "mixed", "mixed_relaxation_time": RELAXATION_TIME,
                    **mps.TWO_FLUID_SHIFTING}

@@ -323,6 +323,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
                                                  **settings})
     d = 2.0 * sim.scene.bubbles[0].radius
     liquid, gas = sim.scene.fluids
+    tank = {**module.PARAMETERS, **settings}   # the liquid's width and depth
     out, writer = _frame_writer(sim, out, case, frames)
     volume0 = gas_volume(sim.state(), sim.spacing)
     surface0 = surface_height(sim.state(), sim.spacing)
@@ -342,7 +343,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         if cap:
             nose.append(nose_circle(bubble_outline(s, sim.spacing))[1])
         # near the free surface: no longer rising freely
-        return "surface" if s["position"][is_gas, 1].max() > module.DEPTH - 0.5 * d else ""
+        return "surface" if s["position"][is_gas, 1].max() > tank["depth"] - 0.5 * d else ""
 
     stopped, cost = _run_sampled(sim, until, every, sample, writer)
     if not t:
@@ -357,7 +358,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
     # the 2D theory of a round bubble at low Re, the bubble on the axis (None: its
     # premises fail)
     round_2d = correlations.round_2d_bubble_reference(
-        d, liquid.density, gas.density, mu_l, liquid.surface_tension, 0.5 * module.WIDTH)
+        d, liquid.density, gas.density, mu_l, liquid.surface_tension, 0.5 * tank["width"])
     shape_theory = _shape_theories(d, liquid, gas, nose, aspect)
     window = terminal_window(t)
 
@@ -382,7 +383,7 @@ def bubble_rise(case="ellipsoidal", spacing=2.0e-4, dt=1.0e-5, until=0.2, every=
         "time": float(t[-1]), "stopped_by": stopped, "steps": sim.step_count,
         # the liquid's top rises as its volume grows (and once it reaches the lid, the
         # tank is closed: surface_lost_at)
-        "surface_rise": (surface_height(state, sim.spacing) - surface0) / module.DEPTH,
+        "surface_rise": (surface_height(state, sim.spacing) - surface0) / tank["depth"],
         "surface_lost_at": sim.surface_lost_at,
         **cost.result(),
         "t": t.tolist(), "velocity": v.tolist(), "volume": volume,
