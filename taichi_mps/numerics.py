@@ -36,8 +36,9 @@ class Numerics:
     re_number_density: float = 2.1   # l0; number density, free surface, PPE source
     re_gradient: float = 3.1         # l0; pressure gradient, Eq. (6); see below
     re_laplacian: float = 3.1        # l0; viscosity and PPE Laplacian, Eq. (1)
-    free_surface: bool = True        # detect a free surface (p = 0 where n* < beta n0); off
-    #                                  for scenes without one (a pipe): a low n there is a gap
+    free_surface: bool | None = None  # detect a free surface (p = 0 where n* < beta n0);
+    #                                  None: on, unless one fluid fills its tank to the lid
+    #                                  (none can form; a low n there is a gap); False for a pipe
     surface_beta: float = 0.97       # free surface where n* < beta n0 ...
     surface_asymmetry: float = 0.0   # > 0: ... and, above the n* of a flat surface's first
     #                                  row, |sum w e_ij| >= this x its flat-surface value
@@ -129,8 +130,11 @@ class Numerics:
             raise ValueError("numerics adaptive_courant needs source_term 'standard' or "
                              "'divergence': Eq. (3)'s second difference of n assumes one dt")
         for name in ("clip_negative_pressure", "free_surface", "gradient_correction"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"numerics {name} must be True or False")
+            v = getattr(self, name)
+            if not (isinstance(v, bool) or (name == "free_surface" and v is None)):
+                raise ValueError(f"numerics {name} must be True or False"
+                                 + (" or None (automatic)" if name == "free_surface" else "")
+                                 + f", got {v!r}")
         return self
 
     @classmethod

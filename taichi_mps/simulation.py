@@ -107,16 +107,18 @@ class Simulation:
         self.particles.load(layout.position, layout.kind, layout.fluid, rho, nu)
         self.fluid_count = int(np.sum(layout.kind == Kind.FLUID))
         tank = scene.tank_geometry
-        if (self.numerics.free_surface and self.numerics.surface_asymmetry == 0.0
-                and tank is not None and len(fluids) == 1
-                and self.fluid_count == int(np.prod(tank.counts))):
+        fills_tank = (tank is not None and len(fluids) == 1
+                      and self.fluid_count == int(np.prod(tank.counts)))
+        if self.numerics.free_surface is None:   # automatic: none where none can form
+            self.numerics = self.numerics.replace(free_surface=not fills_tank)
+        elif fills_tank and self.numerics.free_surface and self.numerics.surface_asymmetry == 0.0:
             warnings.warn(
                 "the fluid fills its tank, so it has no free surface, yet free_surface=True "
                 "with surface_asymmetry=0: a particle near the lid that dips below "
                 "surface_beta n0 becomes a p = 0 row (a full 0.2 m tank blew up that way at "
-                "t = 3.1 s, its pressure 2.5 kPa -> 175 kPa in one step; BENCHMARKS.md); pass "
-                "free_surface=False, as a pipe does, or surface_asymmetry=0.5 (the arrangement "
-                "test)",
+                "t = 3.1 s, its pressure 2.5 kPa -> 175 kPa in one step; BENCHMARKS.md); leave "
+                "free_surface at None (automatic: off here), or set surface_asymmetry=0.5 (the "
+                "arrangement test)",
                 stacklevel=2)
 
         # Particles beyond these bounds have left the domain through a wall.

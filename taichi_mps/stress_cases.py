@@ -351,11 +351,12 @@ def single_particle(long: bool, **numerics) -> Setup:
 
 def full_tank(long: bool, **numerics) -> Setup:
     """Water filling its tank to the lid: fluid touches the wall on every side, so the
-    PPE has no free-surface row (the pressure is gauged to min 0). Pressure at the floor
-    must stay rho g H, the water still (KE under that of the whole box at 0.05 sqrt(g H))."""
+    PPE has no free-surface row (the default free_surface=None turns the detection off
+    here; the pressure is gauged to min 0). Pressure at the floor must stay rho g H, the
+    water still (KE under that of the whole box at 0.05 sqrt(g H))."""
     spacing, size = 0.01, 0.2
     scene = _tank(size, size, size, spacing)
-    with warnings.catch_warnings():   # the default numerics are the case: no warning here
+    with warnings.catch_warnings():   # forced on (full_tank_surface_on) it warns: that is the case
         warnings.simplefilter("ignore")
         sim = mps.Simulation(scene, dt=1e-3, **numerics)
     steps = 5000 if long else 300
@@ -377,16 +378,17 @@ def full_tank(long: bool, **numerics) -> Setup:
                  notes=f"0.2 m box full, dt = 1e-3 s {numerics or ''}")
 
 
-def full_tank_no_surface(long: bool, **numerics) -> Setup:
-    """The full tank with the numerics the Simulation's warning advises: no free-surface
-    detection (a pipe's setting)."""
-    return full_tank(long, **{"free_surface": False, **numerics})
+def full_tank_surface_on(long: bool, **numerics) -> Setup:
+    """The full tank with free-surface detection forced on (free_surface=True), by the
+    number density alone: a particle near the lid that dips below surface_beta n0 becomes
+    a p = 0 row (the Simulation warns)."""
+    return full_tank(long, **{"free_surface": True, **numerics})
 
 
 def full_tank_arrangement(long: bool, **numerics) -> Setup:
-    """The full tank with the other advice: free-surface detection with the arrangement
-    test (pressure/poisson.py)."""
-    return full_tank(long, **{"surface_asymmetry": 0.5, **numerics})
+    """The full tank with free-surface detection forced on and the arrangement test
+    (pressure/poisson.py), which finds no surface row in it."""
+    return full_tank(long, **{"free_surface": True, "surface_asymmetry": 0.5, **numerics})
 
 
 CASES = {
@@ -405,7 +407,7 @@ CASES = {
     "thin_film": thin_film,
     "single_particle": single_particle,
     "full_tank": full_tank,
-    "full_tank_no_surface": full_tank_no_surface,
+    "full_tank_surface_on": full_tank_surface_on,
     "full_tank_arrangement": full_tank_arrangement,
     **TWO_FLUID_CASES,
 }

@@ -171,6 +171,7 @@ def test_simulation_unknown_numerics(no_kernels):
         ("relaxation", "0.2"),
         ("clip_negative_pressure", 1),
         ("gradient_correction", "yes"),
+        ("free_surface", "auto"),
         ("collision_distance", 1.0),
         ("restitution", -0.1),
     ],

@@ -75,17 +75,24 @@ def test_stress_command_writes_table_results_and_frames(tmp_path, capsys):
     assert (tmp_path / "single_particle_steps.csv").read_text().count("\n") == 501
 
 
-def test_a_full_tank_with_the_number_density_alone_warns():
+def test_a_full_tank_has_no_free_surface_unless_asked_and_then_warns():
+    """free_surface=None (the default) turns the detection off in a tank the fluid fills,
+    with no warning, and leaves it on where there is headroom; forced on by the number
+    density alone in the full tank, it warns."""
     import warnings
 
     import taichi_mps as mps
     from taichi_mps.stress_cases import _tank
 
-    with pytest.warns(UserWarning, match="pass free_surface=False"):
-        mps.Simulation(_tank(0.1, 0.1, 0.1, 0.01), dt=1e-3)
-    with warnings.catch_warnings():   # the arrangement test keeps a full tank free of surface
+    with warnings.catch_warnings():
         warnings.simplefilter("error")
-        mps.Simulation(_tank(0.1, 0.1, 0.1, 0.01), dt=1e-3, surface_asymmetry=0.5)
+        assert mps.Simulation(_tank(0.1, 0.1, 0.1, 0.01), dt=1e-3).numerics.free_surface is False
+        assert mps.Simulation(_tank(0.1, 0.1, 0.08, 0.01), dt=1e-3).numerics.free_surface is True
+        # the arrangement test keeps a full tank free of surface rows: no warning either
+        mps.Simulation(_tank(0.1, 0.1, 0.1, 0.01), dt=1e-3, free_surface=True,
+                       surface_asymmetry=0.5)
+    with pytest.warns(UserWarning, match="leave free_surface at None"):
+        mps.Simulation(_tank(0.1, 0.1, 0.1, 0.01), dt=1e-3, free_surface=True)
 
 
 def test_unknown_case_is_rejected():
