@@ -7,7 +7,11 @@ snapshot_*.npz, one every 5 ms) and prints, for each: the bubble's rise velocity
 gas's mean vertical velocity), its aspect ratio E, the half-width a of the ellipse of
 its area and E, and the liquid's strain rate over its nose, du_x/dx relative to the
 bubble, fitted to the liquid particles within 2.5 l0 above the outline's top and a / 3
-of its axis, against potential flow's U (1 + E) / a on an elliptic cylinder.
+of its axis. Potential flow past that ellipse (its top on the outline's), evaluated at
+the same particles and fitted the same way, is the strain the theory assumes there (on
+the surface itself it is U (1 + E) / a). If the nose balances as the theory says but
+with the run's own flow over it, U x (measured / potential strain) is the 2D ellipse
+theory's velocity on E (the last two columns).
 
     python benchmarks/bubble_nose_flow.py FOLDER/ellipsoidal [--spacing 2.5e-4] [--every 2]
 """
@@ -17,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from taichi_mps import correlations
 from taichi_mps import validation_bubbles as vb
 from taichi_mps.particles import Kind
 
@@ -36,8 +41,19 @@ def nose_flow(state: dict, spacing: float) -> dict:
              & (x[:, 1] < top[1] + 2.5 * spacing))
     strain = np.polyfit(x[above, 0] - top[0], u[above, 0], 1)[0]
     rise = float(bubble_velocity[1])
-    return {"t": float(state["time"]), "U": rise, "E": aspect, "a": a, "strain": strain,
-            "potential": rise * (1.0 + aspect) / a, "particles": int(above.sum())}
+    centre = top - np.array([0.0, aspect * a])
+    potential = correlations.ellipse_potential_flow(x[above] - centre, a, aspect * a, rise)
+    # the liquid ahead of the bubble, within 2 a of its centre: the lab-frame potential
+    # flow of the ellipse is U_front times its shape at U = 1, fitted by least squares
+    ahead = (x[:, 1] > centre[1]) & (np.hypot(*(x - centre).T) < 2.0 * a)
+    shape = correlations.ellipse_potential_flow(x[ahead] - centre, a, aspect * a, 1.0) + [0, 1]
+    lab = state["velocity"][liquid][ahead]
+    front = float((lab * shape).sum() / (shape * shape).sum())
+    residual = float(np.linalg.norm(lab - front * shape) / np.linalg.norm(lab))
+    return {"t": float(state["time"]), "U": rise, "E": aspect, "a": a, "d": d,
+            "front": front, "residual": residual,
+            "strain": strain, "potential": np.polyfit(x[above, 0] - top[0], potential[:, 0], 1)[0],
+            "surface": rise * (1.0 + aspect) / a, "particles": int(above.sum())}
 
 
 def main() -> None:
@@ -45,14 +61,20 @@ def main() -> None:
     parser.add_argument("folder", type=Path)
     parser.add_argument("--spacing", type=float, default=2.5e-4)
     parser.add_argument("--every", type=int, default=2, help="every Nth snapshot")
+    parser.add_argument("--liquid", nargs=3, type=float, default=(71.25, 1.25, 10.66e-3),
+                        metavar=("RHO_L", "RHO_G", "SIGMA"), help="the ellipsoidal case's")
     args = parser.parse_args()
-    print("| t [s] | U [m/s] | E | a [mm] | du_x/dx over the nose [1/s] | potential flow "
-          "U (1 + E) / a | ratio |")
-    print("|---|---|---|---|---|---|---|")
+    print("| t [s] | U [m/s] | E | a [mm] | du_x/dx over the nose [1/s] | potential flow at "
+          "those particles | at the surface, U (1 + E) / a | measured / potential | U x that "
+          "| 2D ellipse theory on E |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for path in sorted(args.folder.glob("snapshot_*.npz"))[args.every::args.every]:
         r = nose_flow(dict(np.load(path)), args.spacing)
+        ratio = r["strain"] / r["potential"]
+        theory = correlations.ellipse_2d_velocity(r["d"], min(r["E"], 1.0), *args.liquid)
         print(f"| {r['t']:.3f} | {r['U']:.4f} | {r['E']:.3f} | {r['a'] * 1e3:.2f} | "
-              f"{r['strain']:.1f} | {r['potential']:.1f} | {r['strain'] / r['potential']:.2f} |")
+              f"{r['strain']:.1f} | {r['potential']:.1f} | {r['surface']:.1f} | {ratio:.2f} | "
+              f"{r['U'] * ratio:.4f} | {theory:.4f} |")
 
 
 if __name__ == "__main__":

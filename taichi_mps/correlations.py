@@ -156,6 +156,24 @@ def ellipse_2d_velocity(d, aspect, rho_l, rho_g, sigma, g=G):
                      ) / (1.0 + aspect)
 
 
+def ellipse_potential_flow(points, a, b, rise_velocity):
+    """The liquid's velocity (n, 2) at ``points`` (relative to the centre of an elliptic
+    cylinder of semi-axes a across and b along the rise) in the cylinder's frame, in
+    potential flow: at rest far away in the lab, so -U along the rise there. The circle
+    |zeta| = R = (a + b) / 2 maps onto the ellipse by z = zeta + m^2 / zeta, m^2 = (a^2 -
+    b^2) / 4; past the circle the complex potential is -i V (zeta - R^2 / zeta), V = -U."""
+    import numpy as np
+
+    z = np.asarray(points, dtype=float) @ np.array([1.0, 1.0j])
+    m2 = 0.25 * (a * a - b * b)
+    root = np.sqrt(z * z - 4.0 * m2)
+    zeta = 0.5 * (z + root), 0.5 * (z - root)
+    zeta = np.where(np.abs(zeta[0]) >= np.abs(zeta[1]), *zeta)   # the root outside the circle
+    r2 = (0.5 * (a + b)) ** 2
+    conjugate = 1.0j * rise_velocity * (1.0 + r2 / zeta**2) / (1.0 - m2 / zeta**2)   # u - i v
+    return np.stack([conjugate.real, -conjugate.imag], axis=-1)
+
+
 def terminal_velocity(d, rho_l, rho_g, mu_l, sigma, g=G):
     """V with C_D(Re(V)) from the force balance, by fixed-point iteration on V."""
     eo = eotvos(d, rho_l, rho_g, sigma, g)

@@ -3,6 +3,7 @@
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from taichi_mps import correlations as c
@@ -135,3 +136,21 @@ def test_ellipse_2d_velocity_balances_the_normal_stress_at_the_nose(aspect):
     if aspect == 1.0:   # a circle: the cap's
         assert u == pytest.approx(c.cap_2d_bubble_velocity(0.5 * ELL_D, ELL_RHO_L, RHO_G,
                                                            0.0)["inviscid"])
+
+
+@pytest.mark.parametrize("aspect", [0.5, 1.0])
+def test_ellipse_potential_flow_slips_along_the_surface_at_the_theory_speed(aspect):
+    """On the surface the flow is tangent to it at the speed the nose balance above takes,
+    U (a + b) |cos eta| / sqrt(a^2 sin^2 + b^2 cos^2) (a circle's 2 U |cos eta|), zero at
+    the nose; far away the liquid passes at -U."""
+    a, b, u = 1.0, aspect, 0.2
+    eta = np.linspace(-0.5 * np.pi, 1.5 * np.pi, 37)
+    surface = np.stack([a * np.cos(eta), b * np.sin(eta)], axis=1)
+    v = c.ellipse_potential_flow(surface, a, b, u)
+    normal = np.stack([b * np.cos(eta), a * np.sin(eta)], axis=1)
+    root = np.sqrt(a * a * np.sin(eta) ** 2 + b * b * np.cos(eta) ** 2)
+    assert np.abs((v * normal).sum(axis=1)).max() < 1e-9
+    assert np.linalg.norm(v, axis=1) == pytest.approx(u * (a + b) * np.abs(np.cos(eta)) / root,
+                                                      abs=1e-9)
+    assert c.ellipse_potential_flow([[3e3, -4e3]], a, b, u)[0] == pytest.approx([0.0, -u],
+                                                                                 abs=1e-6)
