@@ -16,7 +16,9 @@ d = sqrt(Eo sigma / (g (rho_l - rho_g))):
     sphere-cap   101.25  3.00e-4  3.0e-3    3.02      45   11.7 mm
 
 The paper's resolution is l0 = 2e-4 m, dt = 1e-5 s (~43 000 particles).
-``gas_density`` changes the density ratio (stability cases).
+``gas_density`` changes the density ratio (stability cases); ``width`` and ``depth`` the
+liquid's extent (the paper's 36 x 48 mm: its ellipsoidal bubble is still accelerating
+when it nears the surface, so a deeper tank is how to see a terminal rise).
 
 Eq. (3)'s density term restores n0 over a fixed time, RELAXATION_TIME, not over a fixed
 number of steps. The paper's gamma = 0.003 per step is a time of 4.7 ms at its dt = 1e-5
