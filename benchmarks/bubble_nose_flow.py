@@ -9,9 +9,11 @@ its area and E, and the liquid's strain rate over its nose, du_x/dx relative to 
 bubble, fitted to the liquid particles within 2.5 l0 above the outline's top and a / 3
 of its axis. Potential flow past that ellipse (its top on the outline's), evaluated at
 the same particles and fitted the same way, is the strain the theory assumes there (on
-the surface itself it is U (1 + E) / a). If the nose balances as the theory says but
-with the run's own flow over it, U x (measured / potential strain) is the 2D ellipse
-theory's velocity on E (the last two columns).
+the surface itself it is U (1 + E) / a). Then: the nose's velocity (the outline's top)
+over the centroid's, both differenced between snapshots; the liquid's lab-frame velocity
+ahead of the bubble (above the ellipse's centre, within 2 a of it) fitted by least
+squares as that potential flow of a rise velocity U_f, with the fit's residual (rms
+misfit / rms velocity); and the 2D ellipse theory on E.
 
     python benchmarks/bubble_nose_flow.py FOLDER/ellipsoidal [--spacing 2.5e-4] [--every 2]
 """
@@ -49,9 +51,11 @@ def nose_flow(state: dict, spacing: float) -> dict:
     shape = correlations.ellipse_potential_flow(x[ahead] - centre, a, aspect * a, 1.0) + [0, 1]
     lab = state["velocity"][liquid][ahead]
     front = float((lab * shape).sum() / (shape * shape).sum())
-    residual = float(np.linalg.norm(lab - front * shape) / np.linalg.norm(lab))
+    speed = np.linalg.norm(lab)   # 0 in the starting snapshot
+    residual = float(np.linalg.norm(lab - front * shape) / speed) if speed > 0 else np.nan
     return {"t": float(state["time"]), "U": rise, "E": aspect, "a": a, "d": d,
-            "front": front, "residual": residual,
+            "front": front, "residual": residual, "top": float(top[1]),
+            "centroid": float(state["position"][gas, 1].mean()),
             "strain": strain, "potential": np.polyfit(x[above, 0] - top[0], potential[:, 0], 1)[0],
             "surface": rise * (1.0 + aspect) / a, "particles": int(above.sum())}
 
@@ -64,17 +68,22 @@ def main() -> None:
     parser.add_argument("--liquid", nargs=3, type=float, default=(71.25, 1.25, 10.66e-3),
                         metavar=("RHO_L", "RHO_G", "SIGMA"), help="the ellipsoidal case's")
     args = parser.parse_args()
+    rows = [nose_flow(dict(np.load(path)), args.spacing)
+            for path in sorted(args.folder.glob("snapshot_*.npz"))]
+    t = np.array([r["t"] for r in rows])
+    nose_speed = np.gradient([r["top"] for r in rows], t)   # the outline's top, and
+    centroid_speed = np.gradient([r["centroid"] for r in rows], t)   # the gas's centroid
     print("| t [s] | U [m/s] | E | a [mm] | du_x/dx over the nose [1/s] | potential flow at "
-          "those particles | at the surface, U (1 + E) / a | measured / potential | U x that "
-          "| 2D ellipse theory on E |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for path in sorted(args.folder.glob("snapshot_*.npz"))[args.every::args.every]:
-        r = nose_flow(dict(np.load(path)), args.spacing)
-        ratio = r["strain"] / r["potential"]
+          "those particles | at the surface, U (1 + E) / a | measured / potential | nose's "
+          "velocity / centroid's | flow ahead: U_f / U | its residual | 2D ellipse theory on E |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for k in range(args.every, len(rows), args.every):
+        r = rows[k]
         theory = correlations.ellipse_2d_velocity(r["d"], min(r["E"], 1.0), *args.liquid)
         print(f"| {r['t']:.3f} | {r['U']:.4f} | {r['E']:.3f} | {r['a'] * 1e3:.2f} | "
-              f"{r['strain']:.1f} | {r['potential']:.1f} | {r['surface']:.1f} | {ratio:.2f} | "
-              f"{r['U'] * ratio:.4f} | {theory:.4f} |")
+              f"{r['strain']:.1f} | {r['potential']:.1f} | {r['surface']:.1f} | "
+              f"{r['strain'] / r['potential']:.2f} | {nose_speed[k] / centroid_speed[k]:.2f} | "
+              f"{r['front'] / r['U']:.2f} | {r['residual']:.2f} | {theory:.4f} |")
 
 
 if __name__ == "__main__":
