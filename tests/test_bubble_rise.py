@@ -105,6 +105,17 @@ def test_a_rise_shorter_than_two_samples_is_refused_before_it_runs():
         vb.bubble_rise(until=0.001, every=0.001)
 
 
+@pytest.mark.parametrize("setting, message", [
+    ({"width": 0.01}, r"width must be at least twice the bubble's diameter \(0.0136"),
+    ({"depth": 0.02}, r"depth must be at least the bubble's centre height \+ 2 diameters \(0.0236"),
+])
+def test_a_tank_too_small_for_its_bubble_is_refused_before_it_runs(setting, message):
+    """The scene's width and depth (scenes/bubble_rise.py) name their bound: the 6.8 mm
+    ellipsoidal bubble needs 2 d across and its 10 mm start + 2 d of depth."""
+    with pytest.raises(ValueError, match=message):
+        vb.bubble_rise(until=0.002, **setting)
+
+
 def test_bubble_rise_without_frames_still_writes_its_numbers(tmp_path):
     """frames=False into a folder not yet made: the plot, the numbers and the final state
     are written all the same (before, the final state's save failed: no folder)."""
