@@ -473,6 +473,12 @@ HYSING_REFERENCE = {
     2: {"max_velocity": 0.2502, "max_velocity_time": 0.7317, "final_centroid": 1.1380},
 }
 HYSING_SERIES = ("t", "velocity", "centroid", "circularity", "column_flux", "nose")
+# The time the rise velocity's moving mean spans where its peak is read against the
+# benchmark's (as well as the raw peak): at R = 10 l0 the gas's mean velocity jumps by
+# up to 11% between samples 0.04 apart, and its raw peak moved from +1.2% to +6.0% with
+# dt or l0 changed by 1e-4 of themselves (BENCHMARKS.md); the benchmark's own curve is
+# smooth and broad at its peak.
+HYSING_SMOOTHING = 0.1
 
 
 def column_flux(state: dict, height: float, spacing: float) -> float:
@@ -585,9 +591,16 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
     relative = np.array(velocity) - np.array(flux)
     fastest_relative = int(np.argmax(relative))
     shape_theory = _shape_theories(d, liquid, gas, nose, [], g)
+    width = int(round(HYSING_SMOOTHING / every)) // 2 * 2 + 1   # samples, odd: centred
+    smooth = (np.convolve(velocity, np.ones(width) / width, "valid") if len(velocity) >= width
+              else np.array([]))   # (np.convolve would swap its arguments)
+    smooth_peak = int(np.argmax(smooth)) if smooth.size else None
     result = {
         "case": case, "spacing": spacing, "dt": dt, "settings": settings,
         "max_velocity": velocity[fastest], "max_velocity_time": t[fastest],
+        "smoothed_max_velocity": None if smooth_peak is None else float(smooth[smooth_peak]),
+        "smoothed_max_velocity_time": None if smooth_peak is None
+        else t[smooth_peak + width // 2],
         "column_flux_at_max": flux[fastest],
         "max_relative_velocity": float(relative[fastest_relative]),
         "max_relative_velocity_time": t[fastest_relative],
@@ -606,6 +619,9 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
     result["reference"] = reference
     result["errors"] = {k: result[k] / v - 1.0 for k, v in reference.items()
                         if k != "final_centroid" or abs(t[-1] - 3.0) < 0.5 * every}
+    if smooth_peak is not None:
+        result["errors"]["smoothed_max_velocity"] = (result["smoothed_max_velocity"]
+                                                     / reference["max_velocity"] - 1.0)
     result.update(t=t, velocity=velocity, centroid=centroid, circularity=circle,
                   column_flux=flux, nose=nose)
     if out is not None:
@@ -615,6 +631,9 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
                                   ("rise velocity", "centroid y", "circularity"), strict=True):
             ax.plot(t, result[key], label=f"MPS, l0 = R / {0.25 / spacing:.0f}")
             ax.set(xlabel="t", ylabel=label)
+        if smooth.size:
+            axes[0].plot(t[width // 2: len(t) - width // 2], smooth, lw=1,
+                         label=f"MPS, its moving mean over {HYSING_SMOOTHING:g}")
         axes[0].plot(t, relative, "--", lw=1, label="MPS, relative to the column (v - flux)")
         axes[0].plot(t, flux, ":", lw=1, label="column's net flux at the centroid")
         for k, (name, series) in enumerate(shape_theory.items()):

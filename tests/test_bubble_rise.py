@@ -245,10 +245,13 @@ def test_hysing_bubble_rises_in_one_piece_and_writes_its_outputs(hysing_coarse):
 
 
 def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
-    """-1.2% at R = 10 l0; +5.0% with the collision distance at 0.5 l0, with which
-    the column round the bubble grows more (BENCHMARKS.md, "Two fluids take 0.9 l0")."""
+    """The peak of the rise velocity's moving mean over 0.1 (HYSING_SMOOTHING): +0.6% to
+    +3.2% at R = 10 l0 with dt or l0 changed by 1e-4 of themselves, where the raw
+    samples' peak moved from +1.2% to +6.0% (and read -1.2% on an earlier machine): a jump
+    between two samples sets it (BENCHMARKS.md, "The coarse Hysing peak is round-off's")."""
     r, _ = hysing_coarse
-    assert abs(r["errors"]["max_velocity"]) < 0.05
+    assert abs(r["errors"]["smoothed_max_velocity"]) < 0.05
+    assert r["max_velocity"] >= r["smoothed_max_velocity"]   # a mean is no higher than its peak
 
 
 @pytest.mark.xfail(strict=True, reason="issue 4: the MPS liquid gains volume as its "
