@@ -473,11 +473,11 @@ HYSING_REFERENCE = {
     2: {"max_velocity": 0.2502, "max_velocity_time": 0.7317, "final_centroid": 1.1380},
 }
 HYSING_SERIES = ("t", "velocity", "centroid", "circularity", "column_flux", "nose")
-# The time the rise velocity's moving mean spans where its peak is read against the
-# benchmark's (as well as the raw peak): at R = 10 l0 the gas's mean velocity jumps by
-# up to 11% between samples 0.04 apart, and its raw peak moved from +1.2% to +6.0% with
-# dt or l0 changed by 1e-4 of themselves (BENCHMARKS.md); the benchmark's own curve is
-# smooth and broad at its peak.
+# The span (in the benchmark's time) of the centred moving mean of the rise velocity
+# whose peak is compared with the benchmark's, beside the raw peak: at R = 10 l0 the gas's
+# mean velocity jumps by up to 11% between samples 0.04 apart, and the raw peak moved
+# from +1.2% to +6.0% with dt or l0 changed by 1e-4 of themselves (BENCHMARKS.md); the
+# benchmark's own curve is smooth and broad at its peak.
 HYSING_SMOOTHING = 0.1
 
 
