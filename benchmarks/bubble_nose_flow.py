@@ -41,7 +41,7 @@ def nose_flow(state: dict, spacing: float) -> dict:
     x, u = state["position"][liquid], state["velocity"][liquid] - bubble_velocity
     above = ((np.abs(x[:, 0] - top[0]) < a / 3) & (x[:, 1] > top[1])
              & (x[:, 1] < top[1] + 2.5 * spacing))
-    strain = np.polyfit(x[above, 0] - top[0], u[above, 0], 1)[0]
+    across = x[above, 0] - top[0]
     rise = float(bubble_velocity[1])
     centre = top - np.array([0.0, aspect * a])
     potential = correlations.ellipse_potential_flow(x[above] - centre, a, aspect * a, rise)
@@ -56,8 +56,9 @@ def nose_flow(state: dict, spacing: float) -> dict:
     return {"t": float(state["time"]), "U": rise, "E": aspect, "a": a, "d": d,
             "front": front, "residual": residual, "top": float(top[1]),
             "centroid": float(state["position"][gas, 1].mean()),
-            "strain": strain, "potential": np.polyfit(x[above, 0] - top[0], potential[:, 0], 1)[0],
-            "surface": rise * (1.0 + aspect) / a, "particles": int(above.sum())}
+            "strain": np.polyfit(across, u[above, 0], 1)[0],
+            "potential": np.polyfit(across, potential[:, 0], 1)[0],
+            "surface": rise * (1.0 + aspect) / a}
 
 
 def main() -> None:

@@ -594,13 +594,13 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
     width = int(round(HYSING_SMOOTHING / every)) // 2 * 2 + 1   # samples, odd: centred
     smooth = (np.convolve(velocity, np.ones(width) / width, "valid") if len(velocity) >= width
               else np.array([]))   # (np.convolve would swap its arguments)
-    smooth_peak = int(np.argmax(smooth)) if smooth.size else None
+    peak = int(np.argmax(smooth)) if smooth.size else None
+    smooth_max, smooth_max_time = ((None, None) if peak is None
+                                   else (float(smooth[peak]), t[peak + width // 2]))
     result = {
         "case": case, "spacing": spacing, "dt": dt, "settings": settings,
         "max_velocity": velocity[fastest], "max_velocity_time": t[fastest],
-        "smoothed_max_velocity": None if smooth_peak is None else float(smooth[smooth_peak]),
-        "smoothed_max_velocity_time": None if smooth_peak is None
-        else t[smooth_peak + width // 2],
+        "smoothed_max_velocity": smooth_max, "smoothed_max_velocity_time": smooth_max_time,
         "column_flux_at_max": flux[fastest],
         "max_relative_velocity": float(relative[fastest_relative]),
         "max_relative_velocity_time": t[fastest_relative],
@@ -619,9 +619,8 @@ def hysing(case=1, spacing=1.0 / 80, dt=1.0e-3, until=3.0, every=0.02, out=None,
     result["reference"] = reference
     result["errors"] = {k: result[k] / v - 1.0 for k, v in reference.items()
                         if k != "final_centroid" or abs(t[-1] - 3.0) < 0.5 * every}
-    if smooth_peak is not None:
-        result["errors"]["smoothed_max_velocity"] = (result["smoothed_max_velocity"]
-                                                     / reference["max_velocity"] - 1.0)
+    if smooth_max is not None:
+        result["errors"]["smoothed_max_velocity"] = smooth_max / reference["max_velocity"] - 1.0
     result.update(t=t, velocity=velocity, centroid=centroid, circularity=circle,
                   column_flux=flux, nose=nose)
     if out is not None:
