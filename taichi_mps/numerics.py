@@ -43,7 +43,8 @@ class Numerics:
     surface_asymmetry: float = 0.0   # > 0: ... and, above the n* of a flat surface's first
     #                                  row, |sum w e_ij| >= this x its flat-surface value
     #                                  (0.5: the arrangement test, pressure/poisson.py)
-    source_term: str = "standard"    # "standard" Eq. (4) | "mixed" Eq. (3) | "divergence"
+    source_term: str = "mixed"       # "mixed" Eq. (3) | "standard" Eq. (4) | "divergence";
+    #                                  why Eq. (3): pressure/source.py
     relaxation: float = 0.2          # Eq. (4) source scaled by it (Koshizuka's textbook code)
     compressibility: float = 0.45e-9 # 1/Pa, kappa: adds kappa p / dt^2 to the PPE (water)
     mixed_beta: float = 0.6          # Eq. (3) beta
@@ -126,9 +127,6 @@ class Numerics:
         if self.adaptive_courant >= self.courant_limit:
             raise ValueError(f"numerics adaptive_courant must be below courant_limit = "
                              f"{self.courant_limit}, got {self.adaptive_courant!r}")
-        if self.adaptive_courant > 0.0 and self.source_term == "mixed":
-            raise ValueError("numerics adaptive_courant needs source_term 'standard' or "
-                             "'divergence': Eq. (3)'s second difference of n assumes one dt")
         for name in ("clip_negative_pressure", "free_surface", "gradient_correction"):
             v = getattr(self, name)
             if not (isinstance(v, bool) or (name == "free_surface" and v is None)):

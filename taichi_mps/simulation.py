@@ -225,7 +225,8 @@ class Simulation:
             if self.collision is not None:
                 self._launch(self.collision.name, self.collision.apply, dt)
                 self._update_neighbors()
-            self._launch(self.poisson.name, self.poisson.assemble, dt)  # (b) n*, S, A
+            self._launch(self.poisson.name, self.poisson.assemble, dt,  # (b) n*, S, A
+                         self.step_count, self.step_dt)
             iterations, residual = self._launch(self.poisson.solver.name, self.poisson.solve)
             self._launch(self.gradient.name, self.gradient.correct, dt)  # (c) u', r
             if self.shifting is not None:                     # even out the arrangement

@@ -281,16 +281,18 @@ def overlapping_start(long: bool, **numerics) -> Setup:
     return _overlapping_setup(0.5, long, **numerics)
 
 
-def overlapping_start_mixed(long: bool, **numerics) -> Setup:
-    """The same start with the Eq. (3) source, which corrects a density error gently."""
-    return overlapping_start(long, **{"source_term": "mixed", **numerics})
+def overlapping_start_standard(long: bool, **numerics) -> Setup:
+    """The same start with the Eq. (4) source (the dam break's), which restores a share
+    of the density error each step: the first PPE kicks the pairs apart at ~7 m/s."""
+    return overlapping_start(long, **{"source_term": "standard", **numerics})
 
 
 def overlapping_closer(long: bool, **numerics) -> Setup:
-    """Pairs 0.2 l0 apart: with the default Eq. (4) source the first PPE throws particles
-    out at tens of m/s (measured); the run must stop at that step with an error that
-    names the Courant limit. Numerics that separate the pairs without an explosion (the
-    divergence source, BENCHMARKS.md) are judged as overlapping_start instead."""
+    """Pairs 0.2 l0 apart. With the Eq. (4) source the first PPE throws particles out at
+    tens of m/s (measured): the run must then stop at that step with an error that names
+    the Courant limit. Numerics that separate the pairs without stopping (Eq. (3), the
+    default, at up to 7.5 m/s and a Courant number of 0.38; the divergence source;
+    BENCHMARKS.md) are judged as overlapping_start."""
     setup = _overlapping_setup(0.2, long, **numerics)
     setup.expect_error, setup.may_complete = ("Courant", "exceeds the limit"), True
     return setup
@@ -391,6 +393,24 @@ def full_tank_arrangement(long: bool, **numerics) -> Setup:
     return full_tank(long, **{"free_surface": True, "surface_asymmetry": 0.5, **numerics})
 
 
+#: (case, criterion): why it fails today (the README's "Known weak spots", numbers in
+#: BENCHMARKS.md, "Stress cases"); `taichi-mps stress` marks them, and
+#: tests/test_stress.py checks that their short versions still fail.
+KNOWN_FAILURES = {
+    ("overlapping_start_standard", "energy_excess"):
+        "the Eq. (4) source turns a 0.5 l0 pair into a kick of ~7 m/s (Eq. (3) does not)",
+    ("overlapping_closer", "energy_excess"):
+        "Eq. (3) separates 0.2 l0 pairs at up to 7.5 m/s, under the Courant limit, and runs "
+        "on with ~67 M g l0 (Eq. (4) kicks harder and stops at step 1)",
+    ("full_tank_surface_on", "p_max_error"):
+        "free-surface detection forced on in a full tank: rows dipping below beta n0 at the "
+        "lid become p = 0 rows and the largest pressure swings, 0.4-1.2 rho g H over the short "
+        "run, 0.35-3.0 over the long one (the Simulation warns)",
+    ("bubbles_merging", "pieces_end"):
+        "the one-row film between the bubbles does not drain within 150 steps (the long run "
+        "merges them by step 200 into one bubble)",
+}
+
 CASES = {
     "dam_break": dam_break,
     "hydrostatic": hydrostatic,
@@ -402,7 +422,7 @@ CASES = {
     "dt_near_viscous": dt_near_viscous,
     "dt_beyond_viscous": dt_beyond_viscous,
     "overlapping_start": overlapping_start,
-    "overlapping_start_mixed": overlapping_start_mixed,
+    "overlapping_start_standard": overlapping_start_standard,
     "overlapping_closer": overlapping_closer,
     "thin_film": thin_film,
     "single_particle": single_particle,

@@ -26,6 +26,13 @@ STEP_COLUMNS = ["t", "step", "kinetic_energy", "max_speed", "courant", "ppe_iter
                 "ppe_residual", "fluid_particles"]
 
 
+def _verdict(case: str, c) -> str:
+    """pass, FAIL, or FAIL (known): a failure stress_cases.KNOWN_FAILURES explains."""
+    from .stress_cases import KNOWN_FAILURES
+
+    return "pass" if c.passed else "FAIL (known)" if (case, c.name) in KNOWN_FAILURES else "FAIL"
+
+
 def table(results) -> str:
     lines = [f"{'case':24s} {'ver':5s} {'steps':>6s} {'t [s]':>8s} {'wall [s]':>8s}  "
              f"{'criterion':22s} {'value':>10s} {'bound':>9s}  result"]
@@ -38,7 +45,7 @@ def table(results) -> str:
             if r.error and c.note == r.error:
                 note = ""   # the error gets its own line below
             lines.append(f"{prefix}  {c.name:22s} {c.value:10.4g} {c.bound_text():>9s}  "
-                         f"{'pass' if c.passed else 'FAIL'}  {note}")
+                         f"{_verdict(r.case, c)}  {note}")
         if r.error:
             lines.append(" " * len(head) + f"  stopped: {r.error}")
     return "\n".join(lines)
@@ -82,8 +89,8 @@ def markdown(results) -> str:
     lines = ["| case | steps | t [s] | wall [s] | criteria: value (bound), FAIL marked |",
              "|---|---|---|---|---|"]
     for r in results:
-        crit = "; ".join(f"{'**FAIL** ' if not c.passed else ''}{c.name} {c.value:.3g} "
-                         f"({c.bound_text()})" for c in r.criteria)
+        crit = "; ".join(f"{'' if c.passed else '**' + _verdict(r.case, c) + '** '}{c.name} "
+                         f"{c.value:.3g} ({c.bound_text()})" for c in r.criteria)
         lines.append(f"| {r.case} | {r.steps} | {r.simulated_time:.4g} | {r.wall_seconds:.1f} "
                      f"| {crit} |")
     return "\n".join(lines) + "\n"
@@ -121,7 +128,7 @@ def write_case_files(result, out: Path) -> None:
 
 def main(cases=None, long: bool = False, out="renders/stress", numerics=None) -> int:
     from .stress import Criterion, Result, run_case
-    from .stress_cases import CASES
+    from .stress_cases import CASES, KNOWN_FAILURES
 
     names = list(cases or CASES)
     unknown = [n for n in names if n not in CASES]
@@ -146,5 +153,9 @@ def main(cases=None, long: bool = False, out="renders/stress", numerics=None) ->
         write_case_files(result, out)
         print(table([result]), flush=True)
     print("\n" + table(results))
+    known = [f"{r.case}: {c.name}: {KNOWN_FAILURES[r.case, c.name]}" for r in results
+             for c in r.criteria if not c.passed and (r.case, c.name) in KNOWN_FAILURES]
+    if known:
+        print("\nknown failures (README, \"Known weak spots\"):\n  " + "\n  ".join(known))
     print(f"\nwrote {out / 'results.csv'}, results.json, results.md, <case>.png, <case>_steps.csv")
     return 0 if results and all(r.passed for r in results) else 1

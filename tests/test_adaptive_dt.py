@@ -13,7 +13,6 @@ import taichi_mps as mps
 
 @pytest.mark.parametrize("settings, match", [
     ({"adaptive_courant": 0.4}, "adaptive_courant must be below courant_limit = 0.4"),
-    ({"adaptive_courant": 0.2, "source_term": "mixed"}, "adaptive_courant needs source_term"),
     ({"adaptive_courant": -0.1}, r"adaptive_courant must be a number in \[0.0, 1.0\]"),
 ])
 def test_bad_adaptive_settings_name_the_parameter(settings, match):
@@ -21,8 +20,9 @@ def test_bad_adaptive_settings_name_the_parameter(settings, match):
         dam(**settings)
 
 
-def test_adaptive_steps_hold_their_courant_number_and_end_on_time(tmp_path):
-    sim = dam(adaptive_courant=0.1)
+@pytest.mark.parametrize("source_term", ["standard", "mixed"])
+def test_adaptive_steps_hold_their_courant_number_and_end_on_time(source_term, tmp_path):
+    sim = dam(adaptive_courant=0.1, source_term=source_term)
     summary = sim.run(until=0.3, every=0.1, out=tmp_path, video=False)
     assert sim.time == pytest.approx(0.3, abs=1e-12)
     assert summary["frames"] == 4                     # t = 0, 0.1, 0.2, 0.3 s, on time

@@ -1,5 +1,6 @@
 """Eq. (3)'s density term: a share per step (mixed_gamma) or a rate in time
-(mixed_relaxation_time), through the source's own Taichi function."""
+(mixed_relaxation_time); its second difference at steps of changing length; through the
+source's own Taichi function."""
 
 from types import SimpleNamespace
 
@@ -39,6 +40,35 @@ def test_relaxation_time_makes_the_density_term_a_rate():
     beta, gamma = Numerics.mixed_beta, Numerics.mixed_gamma
     same = _source(mixed_relaxation_time=(2 - beta) * dt / gamma)
     assert _resting_source(same, n, dt) == pytest.approx(_resting_source(per_step, n, dt), rel=1e-12)
+
+
+@ti.kernel
+def _moving_source(source: ti.template(), n_star: ti.f64, n_start: ti.f64, dt: ti.f64) -> ti.f64:
+    return source.value(0, n_star, n_start, 0.0, dt, 0)
+
+
+def test_steps_of_changing_length_see_a_steady_rate_as_steady():
+    """Eq. (3)'s first term is the change of the density's rate over the step: zero for a
+    density changing at a steady rate, whatever the steps, and in a step taken again
+    (at another dt) as in the first try."""
+    beta, gamma = Numerics.mixed_beta, Numerics.mixed_gamma
+    rate, n1, dt1 = -0.5 * N0, 1.02 * N0, 1e-4   # dn/dt [1/s]; n^{k-1}; dt_{k-1}
+    n2 = n1 + rate * dt1                         # n^k
+    source = _source()
+    source.begin_step(0, dt1, dt1)
+    _moving_source(source, n2, n1, dt1)          # step k-1 keeps its n^k = n1
+    for dt in (0.5 * dt1, 0.3 * dt1, 2.0 * dt1):  # step k, then taken again twice
+        source.begin_step(1, dt, dt1)
+        n_star = n2 + rate * dt
+        without_first_term = ((beta - gamma) * (n_star - n2) + gamma * (n_star - N0)) / (
+            (2 - beta) * N0 * dt**2)
+        assert _moving_source(source, n_star, n2, dt) == pytest.approx(without_first_term, rel=1e-12)
+    # at a fixed step it is Eq. (3)'s second difference n* - 2 n^k + n^{k-1}
+    source.begin_step(2, dt1, dt1)
+    n3, n_star = n2 + 0.001 * N0, n2 + 0.003 * N0
+    expected = ((1 - beta) * (n_star - 2 * n3 + n2) + (beta - gamma) * (n_star - n3)
+                + gamma * (n_star - N0)) / ((2 - beta) * N0 * dt1**2)
+    assert _moving_source(source, n_star, n3, dt1) == pytest.approx(expected, rel=1e-12)
 
 
 def test_a_relaxation_time_too_short_for_the_step_is_refused():

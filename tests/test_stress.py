@@ -1,6 +1,7 @@
 """Short versions of the stress cases (taichi_mps/stress_cases.py): every criterion must
-pass, except the known failures below, which must still fail (strict: a fix shows up
-here and the entry is then removed). Long versions: ``taichi-mps stress --long``."""
+pass, except the known failures (stress_cases.KNOWN_FAILURES), which must still fail
+(strict: a fix shows up here and the entry is then removed). Long versions:
+``taichi-mps stress --long``."""
 
 import functools
 import json
@@ -8,16 +9,7 @@ import json
 import pytest
 
 from taichi_mps import stress, stress_report
-from taichi_mps.stress_cases import CASES
-
-#: (case, criterion): why it fails today (numbers in BENCHMARKS.md, "Stress cases").
-KNOWN_FAILURES = {
-    ("overlapping_start", "energy_excess"):
-        "the Eq. (4) source turns a 0.5 l0 pair into a kick of ~7 m/s (Eq. (3) does not)",
-    ("bubbles_merging", "pieces_end"):
-        "the one-row film between the bubbles does not drain within 150 steps (the long run "
-        "merges them by step 200 into one bubble)",
-}
+from taichi_mps.stress_cases import CASES, KNOWN_FAILURES
 
 
 @functools.lru_cache(maxsize=None)
@@ -40,6 +32,17 @@ def test_known_failure_still_fails(case, criterion):
     assert not c.passed, f"{case}: {criterion} now passes ({c.value:.4g}); remove it from KNOWN_FAILURES"
 
 
+def test_the_table_marks_a_known_failure_as_known():
+    known = stress.Criterion("energy_excess", 66.9, 1.0)
+    other = stress.Criterion("through_wall", 1.0, 0.0)
+    rows = stress_report.table([stress.Result("overlapping_closer", False, 400, 0.2, 1.0,
+                                              [known, other])]).splitlines()
+    assert "FAIL (known)" in rows[1] and "energy_excess" in rows[1]
+    assert rows[2].split()[-1] == "FAIL" and "through_wall" in rows[2]
+    assert "**FAIL (known)** energy_excess" in stress_report.markdown(
+        [stress.Result("overlapping_closer", False, 400, 0.2, 1.0, [known])])
+
+
 def test_runs_beyond_a_limit_stop_naming_it():
     viscous = short("dt_beyond_viscous")
     assert "viscous limit" in viscous.error and viscous.steps == 0
@@ -48,8 +51,9 @@ def test_runs_beyond_a_limit_stop_naming_it():
     assert courant.steps > 0   # it ran until the speed made the step too large
     shown = float(courant.error.split("Courant number ")[1].split(" ")[0])
     assert shown > 0.4, courant.error   # printed with the digits that show it is over
-    # an explosion at the first step names the Courant number too, not only the escape
-    closer = short("overlapping_closer")
+    # an explosion at the first step (Eq. (4)'s, of 0.2 l0 pairs) names the Courant
+    # number too, not only the escape
+    closer = stress.run_case("overlapping_closer", source_term="standard")
     assert closer.steps == 0 and "Courant number" in closer.error
 
 
@@ -100,11 +104,11 @@ def test_unknown_case_is_rejected():
         stress.run_case("no_such_case")
 
 
-@pytest.mark.parametrize("case", ["thin_film", "overlapping_start_mixed", "dt_near_courant",
+@pytest.mark.parametrize("case", ["thin_film", "overlapping_start_standard", "dt_near_courant",
                                   "bubble_near_wall"])
 def test_numerics_set_for_the_run_reach_every_kind_of_case(case):
     """``taichi-mps stress --set``: a numerics setting overrides the case's own (the
-    ``_mixed`` case's source) and its scene's (the dam break's), in built and scene cases
+    ``_standard`` case's source) and its scene's (the dam break's), in built and scene cases
     and the two-fluid ones alike."""
     setup = CASES[case](False, source_term="divergence", tolerance=3e-5)
     assert (setup.sim.numerics.source_term, setup.sim.numerics.tolerance) == ("divergence", 3e-5)

@@ -313,9 +313,11 @@ class PressurePoisson:
         """Column j takes no part in the current solve (neither unknown nor imposed)."""
         return self.p.free_surface[j] == EXCLUDED
 
-    def assemble(self, dt: float):
+    def assemble(self, dt: float, step: int = 0, dt_previous: float | None = None):
+        """Step ``step``'s matrix and source at its dt (``dt_previous``: the last step's)."""
         if dt != self._last_dt:
             self.dt[None] = self._last_dt = dt
+        self.source.begin_step(step, dt, dt_previous or dt)
         self._assemble()
 
     def solve(self):

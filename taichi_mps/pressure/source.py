@@ -9,7 +9,19 @@ of Koshizuka's textbook, the paper's ref. (3)): the full correction (alpha = 1) 
 step makes the pressure of a resting column oscillate and grow; alpha = 0.2 spreads
 it over a few steps.
 
-Mixed, Eq. (3) (the paper; beta = 0.6, gamma = 0.003):
+Mixed, Eq. (3) (the paper's for the rising bubble; beta = 0.6, gamma = 0.003), the
+library's default since 2026-12-25 (Eq. (4) before). Eq. (4) restores a share of the
+density error every step, so an error made in one step comes back as a velocity ~ share x
+(n* - n0)/n0 x l0 / dt: particle pairs 0.5 l0 apart at the start were kicked apart at
+~7 m/s (58 M g l0 of energy), and the largest particle pressure of a tank filled to
+the lid sat 8.5% above rho g H (the mean over 2.5-5 s; std 3.7%). Eq. (3) corrects the
+density mostly through its rate, which a resting start does not have: the same pairs
+part gently, and the tank's largest pressure is 0.99 rho g H (std 2.1%) (BENCHMARKS.md,
+"The library's default source"). Each scene
+script still names its own (the dam break Eq. (4), as Koshizuka & Oka; the pipe the
+divergence form below); the default is what a scene that names none gets.
+
+Eq. (3):
 
     S_i = [(1-beta)(n^{k+1} - 2n^k + n^{k-1}) + (beta-gamma)(n* - n^k) + gamma(n* - n0)]
           / (n0 dt^2)
@@ -28,6 +40,13 @@ target state) would make a resting compressed particle pull its neighbours in (i
 net coefficient on n - n0 is gamma + beta - 1 < 0), an instability; the implicit
 form keeps a weak restoring term gamma (n* - n0) and is stable (the recurrence's
 roots for a resting particle are 0.997 and 0.287).
+
+With steps of changing length (numerics.adaptive_courant) the first term is what it
+stands for, (1-beta) dt^2 / dt_k times the change of the density's rate over the step,
+(n^{k+1} - n^k)/dt_k - (n^k - n^{k-1})/dt_{k-1}: n^k - n^{k-1} is scaled by dt_k / dt_{k-1}
+(exactly Eq. (3) at a fixed step). The n^k of the last two steps taken are kept by the
+step's parity, so a step taken again (an adaptive step that broke the Courant limit)
+reads the same n^{k-1}.
 
 gamma is a share per step, so the rate at which it restores n0, gamma / ((2 - beta) dt),
 grows as dt shrinks, and with it the velocity it leaves, ~ gamma (n* - n0)/n0 l0 / dt.
@@ -53,8 +72,13 @@ import taichi as ti
 from ..runtime import REAL
 
 
+class _Source:
+    def begin_step(self, step: int, dt: float, dt_previous: float):
+        """Before a step's assembly: the step's number and dt, and the last step's dt."""
+
+
 @ti.data_oriented
-class StandardSource:
+class StandardSource(_Source):
     name = "standard"
     needs_start_density = False
     needs_divergence = False
@@ -69,7 +93,7 @@ class StandardSource:
 
 
 @ti.data_oriented
-class MixedSource:
+class MixedSource(_Source):
     name = "mixed"
     needs_start_density = True
     needs_divergence = False
@@ -78,30 +102,45 @@ class MixedSource:
         self.n0 = lattice.n0
         self.beta, self.gamma = numerics.mixed_beta, numerics.mixed_gamma
         self.relaxation_time = numerics.mixed_relaxation_time   # 0: gamma per step
-        # n^{k-1}: the start-of-step density of the previous step; < 0 before the first;
-        # and the reading it was taken in (readings: some rows read n otherwise, 0: the
-        # MPS weight at re_number_density, 1: at re_interface_source, 2: the Wendland bell)
-        self.previous = ti.field(REAL, particles.capacity)
-        self.previous.fill(-1.0)
+        # the start-of-step density n^k of the last two steps, by the step's parity (< 0
+        # before the first), and the reading each was taken in (readings: some rows read n
+        # otherwise, 0: the MPS weight at re_number_density, 1: at re_interface_source, 2:
+        # the Wendland bell)
+        self.start_density = ti.field(REAL, (2, particles.capacity))
+        self.start_density.fill(-1.0)
         self.readings = readings
         if readings:
-            self.previous_reading = ti.field(ti.i8, particles.capacity)
+            self.start_reading = ti.field(ti.i8, (2, particles.capacity))
+        self.slot = ti.field(ti.i32, ())        # this step's parity
+        self.step_ratio = ti.field(REAL, ())    # dt_k / dt_{k-1}
+        self.step_ratio[None] = 1.0
+        self._clock = (0, 1.0)
+
+    def begin_step(self, step: int, dt: float, dt_previous: float):
+        clock = (step % 2, dt / dt_previous)
+        if clock[0] != self._clock[0]:
+            self.slot[None] = clock[0]
+        if clock[1] != self._clock[1]:
+            self.step_ratio[None] = clock[1]
+        self._clock = clock
 
     @ti.func
     def value(self, i, n_star, n_start, div_sum, dt, reading):
-        n_prev = self.previous[i]
+        now = self.slot[None]
+        n_prev = self.start_density[1 - now, i]
         if ti.static(self.readings):
-            if self.previous_reading[i] != reading:
+            if self.start_reading[1 - now, i] != reading:
                 n_prev = -1.0
-            self.previous_reading[i] = ti.cast(reading, ti.i8)
+            self.start_reading[now, i] = ti.cast(reading, ti.i8)
         if n_prev < 0.0:
             n_prev = n_start
-        self.previous[i] = n_start
-        b, g = self.beta, self.gamma
+        self.start_density[now, i] = n_start
+        b, g, r = self.beta, self.gamma, self.step_ratio[None]
         if ti.static(self.relaxation_time > 0.0):
             g = (2.0 - b) * dt / self.relaxation_time
+        # (1 - r)(n^k - n^{k-1}) is exactly 0 at a fixed step
         s = (
-            (1.0 - b) * (n_star - 2.0 * n_start + n_prev)
+            (1.0 - b) * (n_star - 2.0 * n_start + n_prev + (1.0 - r) * (n_start - n_prev))
             + (b - g) * (n_star - n_start)
             + g * (n_star - self.n0)
         )
@@ -109,7 +148,7 @@ class MixedSource:
 
 
 @ti.data_oriented
-class DivergenceSource:
+class DivergenceSource(_Source):
     """Velocity divergence plus a weak density correction (Tanaka & Masunaga 2010):
 
         S_i = -div(u*)_i / dt + gamma_d (n*_i - n0) / (n0 dt^2),
