@@ -13,7 +13,9 @@ the surface itself it is U (1 + E) / a). Then: the nose's velocity (the outline'
 over the centroid's, both differenced between snapshots; the liquid's lab-frame velocity
 ahead of the bubble (above the ellipse's centre, within 2 a of it) fitted by least
 squares as that potential flow of a rise velocity U_f, with the fit's residual (rms
-misfit / rms velocity); and the 2D ellipse theory on E.
+misfit / rms velocity); the column's net flux at the centroid's height
+(``validation_bubbles.column_flux``: the liquid's volume growth below the bubble, which
+carries it); and the 2D ellipse theory on E.
 
     python benchmarks/bubble_nose_flow.py FOLDER/ellipsoidal [--spacing 2.5e-4] [--every 2]
 """
@@ -43,6 +45,7 @@ def nose_flow(state: dict, spacing: float) -> dict:
              & (x[:, 1] < top[1] + 2.5 * spacing))
     across = x[above, 0] - top[0]
     rise = float(bubble_velocity[1])
+    centroid = float(state["position"][gas, 1].mean())
     centre = top - np.array([0.0, aspect * a])
     potential = correlations.ellipse_potential_flow(x[above] - centre, a, aspect * a, rise)
     # the liquid ahead of the bubble, within 2 a of its centre: the lab-frame potential
@@ -55,7 +58,7 @@ def nose_flow(state: dict, spacing: float) -> dict:
     residual = float(np.linalg.norm(lab - front * shape) / speed) if speed > 0 else np.nan
     return {"t": float(state["time"]), "U": rise, "E": aspect, "a": a, "d": d,
             "front": front, "residual": residual, "top": float(top[1]),
-            "centroid": float(state["position"][gas, 1].mean()),
+            "centroid": centroid, "flux": vb.column_flux(state, centroid, spacing),
             "strain": np.polyfit(across, u[above, 0], 1)[0],
             "potential": np.polyfit(across, potential[:, 0], 1)[0],
             "surface": rise * (1.0 + aspect) / a}
@@ -76,15 +79,16 @@ def main() -> None:
     centroid_speed = np.gradient([r["centroid"] for r in rows], t)   # the gas's centroid
     print("| t [s] | U [m/s] | E | a [mm] | du_x/dx over the nose [1/s] | potential flow at "
           "those particles | at the surface, U (1 + E) / a | measured / potential | nose's "
-          "velocity / centroid's | flow ahead: U_f / U | its residual | 2D ellipse theory on E |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "velocity / centroid's | flow ahead: U_f / U | its residual | column flux [m/s] | "
+          "2D ellipse theory on E |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for k in range(args.every, len(rows), args.every):
         r = rows[k]
         theory = correlations.ellipse_2d_velocity(r["d"], min(r["E"], 1.0), *args.liquid)
         print(f"| {r['t']:.3f} | {r['U']:.4f} | {r['E']:.3f} | {r['a'] * 1e3:.2f} | "
               f"{r['strain']:.1f} | {r['potential']:.1f} | {r['surface']:.1f} | "
               f"{r['strain'] / r['potential']:.2f} | {nose_speed[k] / centroid_speed[k]:.2f} | "
-              f"{r['front'] / r['U']:.2f} | {r['residual']:.2f} | {theory:.4f} |")
+              f"{r['front'] / r['U']:.2f} | {r['residual']:.2f} | {r['flux']:+.4f} | {theory:.4f} |")
 
 
 if __name__ == "__main__":

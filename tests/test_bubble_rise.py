@@ -256,7 +256,7 @@ def test_hysing_peak_rise_velocity_within_5_percent(hysing_coarse):
 
 @pytest.mark.xfail(strict=True, reason="issue 4: the MPS liquid gains volume as its "
                    "arrangement disorders, and the column round the bubble rises with it: "
-                   "19% of the bubble's peak rise velocity at R = 10 l0 (BENCHMARKS.md)")
+                   "18% of the bubble's peak rise velocity at R = 10 l0 (2026-12-25; BENCHMARKS.md)")
 def test_hysing_column_has_no_net_flux_at_the_bubble(hysing_coarse):
     """Over its closed floor an incompressible column has no net flux at any height:
     at the bubble's centroid, what there is stays below 5% of the peak rise velocity."""
