@@ -31,6 +31,7 @@ def test_coarse_bubble_rises_in_one_piece():
     assert sim.last["max_speed"] < 0.2
 
 
+@pytest.mark.slow
 def test_the_scenes_ellipsoidal_bubble_keeps_its_gas_within_five_percent():
     """scenes/bubble_rise.py at the CI scale (l0 = 4e-4 m, dt = 1e-4 s) over the 0.04 s in
     which the gas grew most: with collisions at 0.9 l0 its Voronoi volume stays within

@@ -42,6 +42,7 @@ def test_pressure_profile_long_window(corrected):
     assert r["l2_error"] < 0.03 and r["max_speed_over_sqrt_gH"] < 0.05, r
 
 
+@pytest.mark.slow
 def test_corrected_column_stays_still_over_the_long_window_at_5_mm():
     """At l0 = 5 mm (60 rows) the corrected gradient meets the long-window target over
     t = 0.5-1 s (the plain one: 6.5% and 0.17 sqrt(gH) there, BENCHMARKS.md)."""

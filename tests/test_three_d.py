@@ -4,6 +4,7 @@ frames show it from the side, and a resting spherical bubble holds its Laplace j
 
 import imageio.v2
 import numpy as np
+import pytest
 
 import taichi_mps as mps
 from taichi_mps import validation_bubbles as vb
@@ -53,6 +54,7 @@ def test_a_frame_is_a_side_view_of_the_middle_section(tmp_path):
     assert 0.6 < height / width < 0.75, (height, width)
 
 
+@pytest.mark.slow
 def test_laplace_jump_of_a_resting_sphere():
     """Delta p = 2 sigma / R within 5% at R = 6 l0 (+3.8% here, over 100 steps, as over
     200; over 400 steps with 4 wall layers +3.8% at R = 6 l0 and +1.6% at 8 l0,

@@ -199,6 +199,7 @@ def test_gas_sliding_past_the_liquid_moves_its_source_reading_less():
     assert abs(n_source.mean() - 1.0) < 1e-3, n_source.mean()
 
 
+@pytest.mark.slow
 def test_merging_bubbles_stay_one_bubble_and_keep_their_gas_within_one_and_a_half_percent():
     """The stress case bubbles_merging (R = 12 l0, one liquid row between the bubbles) over
     its first 1600 steps: the two merge by step 200 and stay one bubble, and the gas's
