@@ -493,6 +493,44 @@ def column_flux(state: dict, height: float, spacing: float) -> float:
     return float(state["velocity"][band, 1].mean()) if band.any() else 0.0
 
 
+def liquid_dissipation(state: dict, spacing: float, mu_liquid: float) -> tuple[float, float]:
+    """The viscous dissipation of the liquid's velocity field, 2 mu sum e:e V (V =
+    l0^dim), and the part of it within 3 l0 of the gas: the strain rate e fitted by least
+    squares (weights re / r - 1) over each liquid particle's liquid and wall neighbours
+    within re = 2.1 l0, walls at rest (no slip), the gas left out (the interface is nearly
+    free of shear). Exact for a linear field; 8 pi mu U^2 for potential flow past a
+    circle (tests/test_bubble_rise.py)."""
+    from scipy.spatial import cKDTree
+
+    kind, fluid, x, u = state["kind"], state["fluid"], state["position"], state["velocity"]
+    liquid = (kind == Kind.FLUID) & (fluid == 0)
+    wall = kind == Kind.WALL
+    gas = (kind == Kind.FLUID) & (fluid == 1)
+    support = liquid | wall
+    xs, us = x[support], np.where(wall[support, None], 0.0, u[support])
+    xl, ul = x[liquid], u[liquid]
+    re, dim = 2.1 * spacing, x.shape[1]
+    pairs = cKDTree(xl).sparse_distance_matrix(cKDTree(xs), re, output_type="ndarray")
+    pairs = pairs[pairs["v"] > 1e-12 * spacing]            # not the particle itself
+    i, j = pairs["i"], pairs["j"]
+    r, du = xs[j] - xl[i], us[j] - ul[i]
+    w = re / pairs["v"] - 1.0
+    g = np.zeros((len(xl), dim, dim))
+    b = np.zeros((len(xl), dim, dim))
+    np.add.at(g, i, w[:, None, None] * r[:, :, None] * r[:, None, :])
+    np.add.at(b, i, w[:, None, None] * r[:, :, None] * du[:, None, :])
+    ok = np.linalg.det(g) > 1e-6 * spacing ** (2 * dim)
+    grad = np.zeros_like(b)
+    grad[ok] = np.linalg.solve(g[ok], b[ok])              # grad[a, b] = d u_b / d x_a
+    e = 0.5 * (grad + grad.transpose(0, 2, 1))
+    rate = (e * e).sum(axis=(1, 2))
+    per_particle = 2.0 * mu_liquid * rate * spacing**dim
+    by_gas = np.zeros(len(rate), dtype=bool)
+    if gas.any():
+        by_gas = cKDTree(x[gas]).query(x[liquid])[0] < 3.0 * spacing
+    return float(per_particle.sum()), float(per_particle[by_gas].sum())
+
+
 def bubble_outline(state: dict, spacing: float, gas: int = 1) -> np.ndarray:
     """The bubble's outline, a closed polyline (n, 2): the 0.5 contour of the gas
     fraction, the particles' fluid smoothed over 3 l0 (weights (1 - r / 3 l0)^2) on a grid

@@ -9,6 +9,7 @@ import pytest
 from test_two_phase import L0, bubble_scene
 
 import taichi_mps as mps
+from taichi_mps import correlations
 from taichi_mps import validation_bubbles as vb
 from taichi_mps.particles import Kind
 
@@ -263,3 +264,22 @@ def test_hysing_column_has_no_net_flux_at_the_bubble(hysing_coarse):
     at the bubble's centroid, what there is stays below 5% of the peak rise velocity."""
     r, _ = hysing_coarse
     assert r["max_column_flux"] < 0.05 * r["max_velocity"]
+
+
+def test_liquid_dissipation_is_exact_for_shear_and_lambs_for_a_circle():
+    """2 mu e:e summed over the particles: mu gamma^2 per unit volume in a simple shear,
+    and 8 pi mu U^2 (Lamb) for potential flow past a circle, the liquid's share within
+    3 l0 of the gas less than half of it."""
+    l0, mu = 1e-4, 1e-3
+    sites = np.array([(i, j) for i in range(-150, 151) for j in range(-150, 151)], float) * l0
+    kind = np.full(len(sites), Kind.FLUID)
+    shear = {"position": sites, "kind": kind, "fluid": np.zeros(len(sites), int),
+             "velocity": np.stack([50.0 * sites[:, 1], 0.0 * sites[:, 1]], axis=1)}
+    assert vb.liquid_dissipation(shear, l0, mu)[0] == pytest.approx(mu * 50.0**2 * len(sites) * l0**2)
+    gas = np.hypot(*sites.T) < 15 * l0
+    u = np.zeros_like(sites)
+    u[~gas] = correlations.ellipse_potential_flow(sites[~gas], 15 * l0, 15 * l0, 0.1) + [0.0, 0.1]
+    circle = {**shear, "fluid": gas.astype(int), "velocity": u}
+    total, near = vb.liquid_dissipation(circle, l0, mu)
+    assert total == pytest.approx(8 * math.pi * mu * 0.1**2, rel=0.01)
+    assert 0.3 * total < near < 0.5 * total
