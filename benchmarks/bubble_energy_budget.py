@@ -37,14 +37,15 @@ from taichi_mps import validation_bubbles as vb
 from taichi_mps.particles import Kind
 
 
-def _kinetic(sim) -> tuple[float, np.ndarray, np.ndarray]:
-    """KE of the fluid, its velocities and masses (in memory order)."""
+def _energies(sim, gravity) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """The fluid's KE and potential energy, its velocities and masses (memory order)."""
     s = sim.particles.to_numpy()
     fluid = s["kind"] == Kind.FLUID
     rho = np.array([f.density for f in sim.scene.fluids])
     mass = np.where(fluid, rho[s["fluid"]] * sim.spacing**sim.dim, 0.0)
     u = s["velocity"]
-    return 0.5 * float((mass * (u * u).sum(axis=1)).sum()), u, mass
+    return (0.5 * float((mass * (u * u).sum(axis=1)).sum()),
+            -float((mass * (s["position"] @ gravity)).sum()), u, mass)
 
 
 def run(case, spacing, dt, until, sample_steps, settings=None):
@@ -52,55 +53,48 @@ def run(case, spacing, dt, until, sample_steps, settings=None):
                                                **(settings or {})})
     liquid, gas = sim.scene.fluids
     gravity = np.array(sim.scene.gravity, dtype=float)
-    stages: dict[str, list] = {}
-    record = {"on": False}
+    power: dict[str, float] = {}   # this step's, by stage; stages that change no KE left out
+    sampling = False
     launch = sim._launch
 
     def measured_launch(name, fn, *args):
-        if not record["on"]:
+        if not sampling:
             return launch(name, fn, *args)
-        ke0, u0, m0 = _kinetic(sim)
+        ke0, _, u0, mass = _energies(sim, gravity)
         result = launch(name, fn, *args)
-        ke1, u1, _ = _kinetic(sim)
-        power = (ke1 - ke0) / record["dt"]
+        ke1, _, u1, _ = _energies(sim, gravity)
+        change = (ke1 - ke0) / dt
         if name == sim.explicit.name:
-            g_power = float((m0 * ((0.5 * (u0 + u1)) @ gravity)).sum())
-            stages.setdefault("gravity", []).append(g_power)
-            stages.setdefault("viscous", []).append(power - g_power)
-        elif abs(power) > 0.0 or name in stages:
-            stages.setdefault(name, []).append(power)
+            power["gravity"] = float((mass * ((0.5 * (u0 + u1)) @ gravity)).sum())
+            power["viscous"] = change - power["gravity"]
+        elif change != 0.0 or name in power:
+            power[name] = change
         return result
 
     sim._launch = measured_launch
     rows, t0 = [], time.time()
-    steps = int(round(until / dt))
-    for k in range(steps):
-        record["on"], record["dt"] = (k % sample_steps == 0), dt
-        if record["on"]:
+    for k in range(int(round(until / dt))):
+        sampling = k % sample_steps == 0
+        if sampling:
             s = sim.state()
             is_gas, main = vb.largest_piece(s, sim.spacing)
-            gas_idx = np.flatnonzero(is_gas)[main]
             area = vb.gas_volume(s, sim.spacing)
-            rise = float(s["velocity"][gas_idx, 1].mean())
+            rise = float(s["velocity"][np.flatnonzero(is_gas)[main], 1].mean())
             half_width = np.sqrt(area / (np.pi * vb.aspect_ratio(s, sim.spacing)))
-            is_liquid = (s["kind"] == Kind.FLUID) & (s["fluid"] == 0)
-            u_liquid = s["velocity"][is_liquid]
-            ke_liquid = 0.5 * liquid.density * sim.spacing**sim.dim * float((u_liquid**2).sum())
-            ke_before, _, mass = _kinetic(sim)
-            potential_energy = -float((mass * (sim.particles.to_numpy()["position"] @ gravity)).sum())
+            u_liquid = s["velocity"][(s["kind"] == Kind.FLUID) & (s["fluid"] == 0)]
+            ke_before, potential_energy, _, _ = _energies(sim, gravity)
             field, near_gas = vb.liquid_dissipation(s, sim.spacing, liquid.dynamic_viscosity)
             rows.append({"t": sim.time, "U": rise, "KE": ke_before, "PE": potential_energy,
-                         "KE liquid": ke_liquid,
+                         "KE liquid": 0.5 * liquid.density * sim.spacing**sim.dim
+                         * float((u_liquid**2).sum()),
                          "KE potential": 0.5 * liquid.density * np.pi * half_width**2 * rise**2,
                          "buoyancy": (liquid.density - gas.density) * abs(gravity[1]) * area * rise,
                          "field": field, "field_near_gas": near_gas})
         sim.step()
-        if record["on"]:
-            rows[-1]["dKE/dt"] = (_kinetic(sim)[0] - ke_before) / dt
-            for name, values in stages.items():
-                rows[-1][name] = values[-1]
-    wall = time.time() - t0
-    return rows, stages.keys(), wall, sim
+        if sampling:
+            rows[-1]["dKE/dt"] = (_energies(sim, gravity)[0] - ke_before) / dt
+            rows[-1].update(power)
+    return rows, list(power), time.time() - t0, sim
 
 
 def kinetic_by_region(state: dict, spacing: float, rho_liquid: float) -> tuple[dict, dict]:
@@ -145,7 +139,6 @@ def main(argv=None):
     settings = {k: ast.literal_eval(v) for k, v in (item.split("=", 1) for item in a.set)}
     runtime.init(arch="cpu")
     rows, names, wall, sim = run(a.case, a.spacing, a.dt, a.until, a.sample_steps, settings)
-    names = ["gravity", *[n for n in names if n != "gravity"]]
     cols = ["t", "U", "KE liquid", "KE potential", "buoyancy", "dKE/dt", *names, "field",
             "field_near_gas"]
     print(f"{a.case}, l0 = {a.spacing:g} m, dt = {a.dt:g} s, {len(sim.state()['kind'])} "
@@ -163,8 +156,7 @@ def main(argv=None):
               for c in ("KE", "PE")}
     for name, value in (("-dPE/dt (slope)", -slopes["PE"]), ("dKE/dt (slope)", slopes["KE"])):
         print(f"  {name:28s} {value:12.4g}   / buoyancy {value / mean['buoyancy']:8.3f}")
-    viscous = next(n for n in names if n.startswith("viscous"))
-    print(f"  the viscous term's loss / the field's dissipation: {-mean[viscous] / mean['field']:.3f}")
+    print(f"  the viscous term's loss / the field's dissipation: {-mean['viscous'] / mean['field']:.3f}")
     ratio = [r["KE liquid"] / r["KE potential"] for r in rows if r["KE potential"] > 0]
     print(f"  the liquid's KE / potential flow's: {ratio[len(ratio) // 2]:.3f} at mid-run, "
           f"{np.mean(ratio[-max(1, len(ratio) // 10):]):.3f} over the last tenth")
