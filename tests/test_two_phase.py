@@ -114,27 +114,34 @@ def test_resting_bubble_without_forces_stays_at_rest():
     assert sim.last["max_speed"] < 1e-3
 
 
-@pytest.mark.parametrize("gap, pieces", [(1, 1), (2, 2), (4, 2)])
-def test_gas_pieces_are_the_gas_within_re_n(gap, pieces):
+def test_gas_pieces_are_the_gas_within_re_n():
     """Two bubbles whose nearest gas particles are 2 l0 apart (< re_n = 2.1 l0) are one
     piece of gas, with one pressure level; 3 l0 apart (within re_laplacian, beyond re_n)
     or 5 l0, two, and the gas solve links no row of one to the other (the liquid between
     them is a wall to both). With the gas solve's own connectivity (re_laplacian), 3 l0
-    apart was one piece, tied by links of w ~ 0.03 (pressure/two_fluid.py)."""
-    l0, r = 1.5e-4, 9.0e-4
+    apart was one piece, tied by links of w ~ 0.03 (pressure/two_fluid.py). The three
+    pairs share one tank, 60 l0 apart (one Simulation compiles once)."""
+    l0, r, apart = 1.5e-4, 9.0e-4, 60
+    expected = {1: 1, 2: 2, 4: 2}   # gap between the bubbles [l0] -> pieces
     scene = mps.Scene(dim=2, spacing=l0)
-    scene.tank((0.0, 0.0), (60 * l0, 34 * l0))
-    scene.block(LIQUID, (0.0, 0.0), (60 * l0, 30 * l0))
-    for x in (20 * l0, 20 * l0 + 2 * r + gap * l0):
-        scene.bubble(GAS, center=(x, 15 * l0), radius=r)
+    scene.tank((0.0, 0.0), (apart * len(expected) * l0, 34 * l0))
+    scene.block(LIQUID, (0.0, 0.0), (apart * len(expected) * l0, 30 * l0))
+    for k, gap in enumerate(expected):
+        left = (apart * k + 20) * l0
+        for x in (left, left + 2 * r + gap * l0):
+            scene.bubble(GAS, center=(x, 15 * l0), radius=r)
     sim = mps.Simulation(scene, dt=1e-5, source_term="mixed")
     sim.step()
     cp, ppe = sim.poisson.coupling, sim.poisson
-    assert cp.pieces[None] == pieces
+    assert cp.pieces[None] == sum(expected.values())
     n = sim.particles.count[None]
     piece, solve = cp.piece.to_numpy()[:n], cp.solve_of.to_numpy()[:n]
     gas_rows = np.flatnonzero((piece >= 0) & (solve == GAS_SOLVE))
-    assert {int(k) for k in piece[gas_rows]} == set(range(pieces))
+    assert {int(k) for k in piece[gas_rows]} == set(range(cp.pieces[None]))
+    x = sim.state()["position"][gas_rows, 0]
+    for k, (gap, pieces) in enumerate(expected.items()):
+        pair = (x >= apart * k * l0) & (x < apart * (k + 1) * l0)
+        assert len(set(piece[gas_rows[pair]].tolist())) == pieces, gap
     # the gas solve's rows as solved (compacted to their unknown columns)
     length, col = ppe.row_length.to_numpy(), ppe.col.to_numpy()
     crossing = sum(int(np.count_nonzero(piece[col[i, :length[i]]] != piece[i])) for i in gas_rows)
@@ -297,8 +304,7 @@ LONE_SETS = {   # lattice offsets (in l0) of the gas particles kept
 }
 
 
-@pytest.mark.parametrize("lone_set", sorted(LONE_SETS))
-def test_lone_gas_moves_with_the_liquid(lone_set):
+def test_lone_gas_moves_with_the_liquid():
     """One, two or three gas particles alone in a still tank of the ellipsoidal case's
     liquid (as gas shed from a rising bubble is), or a star of four whose centre alone
     has gas round it: they act as liquid in the coupling (pressure/two_fluid.py), so they
@@ -310,46 +316,60 @@ def test_lone_gas_moves_with_the_liquid(lone_set):
     own compression set their pressure. While the star's lone particles counted in its
     cluster, the centre stayed gas with no gas to solve with (no row in either solve):
     its pressure froze while the liquid round it saw it across the Laplace jump. That is
-    how the paper-resolution ellipsoidal rise stopped at t = 0.14 s (BENCHMARKS.md)."""
-    l0 = 1.5e-4
+    how the paper-resolution ellipsoidal rise stopped at t = 0.14 s (BENCHMARKS.md).
+
+    The four sets share one tank, 30 l0 apart (each had a tank 30 l0 wide of its own;
+    one Simulation compiles once): the still liquid between them carries only its
+    hydrostatic pressure."""
+    l0, apart = 1.5e-4, 30
+    names = sorted(LONE_SETS)
     liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=5.75e-6,
                        surface_tension=10.66e-3)
     scene = mps.Scene(dim=2, spacing=l0)
-    scene.tank((0.0, 0.0), (30 * l0, 34 * l0))
-    scene.block(liquid, (0.0, 0.0), (30 * l0, 30 * l0))
-    scene.bubble(GAS, center=(15 * l0, 8 * l0), radius=2.5 * l0)
+    scene.tank((0.0, 0.0), (apart * len(names) * l0, 34 * l0))
+    scene.block(liquid, (0.0, 0.0), (apart * len(names) * l0, 30 * l0))
+    centres = [((apart * k + 15) * l0, 8 * l0) for k in range(len(names))]
+    for centre in centres:
+        scene.bubble(GAS, center=centre, radius=2.5 * l0)
     scene.gravity = (0.0, -9.81)
     sim = mps.Simulation(scene, dt=1e-5, source_term="mixed")
     s0 = sim.state()
     is_gas, fluid = vb.gas_state(s0)
     gas = np.flatnonzero(is_gas)
-    first = gas[np.argmin(np.linalg.norm(s0["position"][gas] - (15 * l0, 8 * l0), axis=1))]
-    sites = s0["position"][first] + l0 * np.array(LONE_SETS[lone_set], float)
-    lone = np.array([gas[np.argmin(np.linalg.norm(s0["position"][gas] - x, axis=1))]
-                     for x in sites])
-    assert np.allclose(s0["position"][lone], sites)
-    kept = len(lone)
+
+    def nearest_gas(x):
+        return gas[np.argmin(np.linalg.norm(s0["position"][gas] - x, axis=1))]
+
+    lone = {}
+    for name, centre in zip(names, centres, strict=True):
+        sites = s0["position"][nearest_gas(centre)] + l0 * np.array(LONE_SETS[name], float)
+        lone[name] = np.array([nearest_gas(x) for x in sites])
+        assert np.allclose(s0["position"][lone[name]], sites), name
     back = is_gas.copy()
-    back[lone] = False   # the bubble's other particles become liquid
+    back[np.concatenate(list(lone.values()))] = False   # the bubbles' other particles become liquid
     for field, value in ((sim.particles.fluid, 0), (sim.particles.density, liquid.density),
                          (sim.particles.viscosity, liquid.kinematic_viscosity)):
         a = field.to_numpy()
         a[:len(back)][back] = value
         field.from_numpy(a)
-    depth = 30 * l0 - s0["position"][lone, 1]
     fastest = 0.0
     for _ in range(1000):
         fastest = max(fastest, sim.step()["max_speed"])
     s = sim.state()
     x = s["position"]
-    centre = x[lone].mean(axis=0)
-    around = fluid & (np.linalg.norm(x - centre, axis=1) < 3 * l0)
-    around[lone] = False
-    assert vb.gas_state(s)[0].sum() == kept
-    assert s["pressure"][lone].mean() == pytest.approx(s["pressure"][around].mean(), rel=0.02)
-    assert s["pressure"][lone] == pytest.approx(liquid.density * 9.81 * depth, rel=0.1)
-    assert s["number_density"][lone] == pytest.approx(np.full(kept, sim.lattice.n0), rel=0.01)
-    assert np.linalg.norm(centre - s0["position"][lone].mean(axis=0)) < 0.1 * l0
+    still_gas = vb.gas_state(s)[0]
+    assert still_gas.sum() == sum(len(k) for k in lone.values())
+    for name, kept in lone.items():
+        depth = 30 * l0 - s0["position"][kept, 1]
+        centre = x[kept].mean(axis=0)
+        around = fluid & (np.linalg.norm(x - centre, axis=1) < 3 * l0)
+        around[kept] = False
+        assert still_gas[kept].all(), name
+        assert s["pressure"][kept].mean() == pytest.approx(s["pressure"][around].mean(), rel=0.02), name
+        assert s["pressure"][kept] == pytest.approx(liquid.density * 9.81 * depth, rel=0.1), name
+        assert s["number_density"][kept] == pytest.approx(np.full(len(kept), sim.lattice.n0),
+                                                          rel=0.01), name
+        assert np.linalg.norm(centre - s0["position"][kept].mean(axis=0)) < 0.1 * l0, name
     assert fastest < 0.05
 
 
