@@ -318,16 +318,15 @@ def test_lone_gas_moves_with_the_liquid():
     its pressure froze while the liquid round it saw it across the Laplace jump. That is
     how the paper-resolution ellipsoidal rise stopped at t = 0.14 s (BENCHMARKS.md).
 
-    The four sets share one tank, 30 l0 apart (each had a tank 30 l0 wide of its own;
-    one Simulation compiles once): the still liquid between them carries only its
-    hydrostatic pressure."""
-    l0, apart = 1.5e-4, 30
+    The four sets share one tank, 30 l0 apart (one Simulation compiles once): the still
+    liquid between them carries only its hydrostatic pressure."""
+    l0, apart, level = 1.5e-4, 30, 30 * 1.5e-4   # level: the liquid's top
     names = sorted(LONE_SETS)
     liquid = mps.Fluid("liquid", density=71.25, kinematic_viscosity=5.75e-6,
                        surface_tension=10.66e-3)
     scene = mps.Scene(dim=2, spacing=l0)
     scene.tank((0.0, 0.0), (apart * len(names) * l0, 34 * l0))
-    scene.block(liquid, (0.0, 0.0), (apart * len(names) * l0, 30 * l0))
+    scene.block(liquid, (0.0, 0.0), (apart * len(names) * l0, level))
     centres = [((apart * k + 15) * l0, 8 * l0) for k in range(len(names))]
     for centre in centres:
         scene.bubble(GAS, center=centre, radius=2.5 * l0)
@@ -360,7 +359,7 @@ def test_lone_gas_moves_with_the_liquid():
     still_gas = vb.gas_state(s)[0]
     assert still_gas.sum() == sum(len(k) for k in lone.values())
     for name, kept in lone.items():
-        depth = 30 * l0 - s0["position"][kept, 1]
+        depth = level - s0["position"][kept, 1]
         centre = x[kept].mean(axis=0)
         around = fluid & (np.linalg.norm(x - centre, axis=1) < 3 * l0)
         around[kept] = False
